@@ -1,0 +1,213 @@
+"""Naming minors by computation (issue 2, item 4).
+
+A minor ``g`` is first split as ``g = mono * h`` with ``mono`` the largest monomial dividing ``g``
+(``PolyElement.terms_gcd``): e.g. every 3x3 minor of (36) is ``l1_c * x2_t * h`` with ``h`` trilinear.
+The factor ``h`` is then compared with the classical constraints of :mod:`theory.classical` for the
+views it involves, built from their own formulas:
+
+* ``equal``: ``h`` equals a classical polynomial up to a rational constant, with symbolic cameras
+  (an exact identity in ``QQ[images, R, T, pi]``);
+* ``proportional`` / ``span``: at two independent exact rational cameras (seeds recorded), ``h`` is a
+  multiple of one classical polynomial / lies in the rational span of the family. This is exact
+  linear algebra at those cameras; for generic cameras it holds except on a proper subvariety.
+
+A minor that matches nothing is ``non-multilinear`` when ``h`` is not multilinear, else ``multilinear (unnamed)``.
+"""
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Mapping
+
+import sympy as sp
+from sympy.polys.matrices import DomainMatrix
+from sympy.polys.rings import PolyElement
+
+from . import classical
+from .minors import Minor, image_groups, multidegree, normalize, split_monomial
+from .patterns import Pattern
+from .scenes import random_cameras
+from .symbols import Camera, line_coimage, plane as plane_symbols, point_image, reference_camera, symbol_info, symbolic_cameras
+
+SPECIALIZATION_SEEDS = (101, 202)
+
+NAMES = {
+    "ppp": "trilinear (19)", "lll": "line trilinear (26)", "pll": "point-line-line (41)",
+    "ppl": "point-point-line trilinear", "plp": "point-line-point trilinear",
+    "bilinear": "bilinear (18)", "rot": "line trilinear (25)", "quad": "quadrilinear (planes through a point)",
+    "rotplane": "line trilinear (25) with the plane as third view",
+    "hpp": "homography (46)", "hll": "homography (47)", "hpl": "homography (point-line)",
+    "quadplane": "planar incidence (feature planes and pi concurrent)",
+}
+
+
+@dataclass(frozen=True)
+class Classified:
+    minor: Minor
+    monomial: PolyElement
+    reduced: PolyElement
+    reduced_multidegree: tuple[int, ...]
+    name: str
+    relation: str | None  # equal | proportional | span | None
+    reference: str | None  # which classical polynomial family, with its views
+
+    @property
+    def reduced_multilinear(self) -> bool:
+        return all(d <= 1 for d in self.reduced_multidegree)
+
+
+def _feature(kind: str, view: int):
+    return point_image(view) if kind == "p" else line_coimage(view)
+
+
+def family(key: tuple, cams: Mapping[int, Camera], plane) -> list[sp.Expr]:
+    """The classical polynomials named by ``key = (family, kinds, views)`` for the given cameras."""
+    fam, kinds, views = key
+    P = [(reference_camera() if v == 1 else cams[v]).Pi for v in views]
+    f = [_feature(k, v) for k, v in zip(kinds, views)]
+    if fam == "bilinear":
+        return classical.bilinear(f[0], f[1], P[0], P[1])
+    if fam == "tri":
+        return classical.trilinear(kinds, *f, *P)
+    if fam == "rot":
+        return classical.line_rotation_constraint(f[0], f[1], f[2], P[1][:, :3], P[2][:, :3])
+    if fam == "rotplane":
+        return classical.line_rotation_constraint(f[0], f[1], sp.Matrix(plane[0]).T, P[1][:, :3], sp.eye(3))
+    if fam == "quad":
+        return classical.concurrent_planes(kinds, f, P)
+    if fam == "quadplane":
+        return classical.concurrent_with_plane(kinds, f, P, plane)
+    if fam == "hom":
+        return classical.homography(kinds, f[0], f[1], P[1], plane)
+    raise KeyError(fam)
+
+
+def candidate_keys(letters: str, support: tuple[int, ...], has_plane: bool) -> list[tuple]:
+    """Classical families that could describe a factor involving the views ``support``."""
+    kinds = "".join(letters[v - 1] for v in support)
+    if has_plane:
+        if len(support) == 2 and support[0] == 1 and kinds != "lp":
+            keys = [("hom", kinds, support)] + ([("rotplane", kinds, support)] if kinds == "ll" else [])
+        else:
+            keys = []
+        return keys + ([("quadplane", kinds, support)] if len(support) <= 3 else [])
+    if len(support) == 2:
+        return [("bilinear", kinds, support)] if kinds == "pp" else []
+    if len(support) == 3:
+        if kinds == "lll":
+            return [("rot", kinds, support), ("tri", kinds, support)]
+        keys = []
+        for first in (v for v in support if letters[v - 1] == "p"):
+            order = (first,) + tuple(v for v in support if v != first)
+            keys.append(("tri", "".join(letters[v - 1] for v in order), order))
+        return keys
+    if len(support) == 4:
+        return [("quad", kinds, support)]
+    return []
+
+
+def family_name(key: tuple) -> str:
+    fam, kinds, views = key
+    if fam == "tri":
+        base = NAMES.get(kinds, f"{kinds} trilinear")
+    elif fam == "hom":
+        base = NAMES["h" + kinds]
+    else:
+        base = NAMES[fam]
+    return base
+
+
+class Classifier:
+    """Classifies the minors of one instance; caches the classical families it builds."""
+
+    def __init__(self, pattern: Pattern, ring, gens, seeds=SPECIALIZATION_SEEDS):
+        self.pattern, self.R, self.gens, self.seeds = pattern, ring, gens, seeds
+        self.m = pattern.views
+        self.groups = image_groups(ring, self.m)
+        self.plane_idx = [k for k, g in enumerate(gens) if g.name.startswith("pi_")]
+        self.QQring = ring.clone(domain=sp.QQ)
+        self.cam_idx = {k: g.name for k, g in enumerate(gens) if symbol_info(g.name).kind in ("R", "T")}
+        self.specs = []
+        for s in seeds:
+            cams = random_cameras(self.m, random.Random(s), calibrated=False)
+            vals = {}
+            for i, c in cams.items():
+                for r in range(3):
+                    vals[f"T{i}_{r + 1}"] = sp.QQ.from_sympy(c.T[r])
+                    for cc in range(3):
+                        vals[f"R{i}_{r + 1}{cc + 1}"] = sp.QQ.from_sympy(c.R[r, cc])
+            self.specs.append((cams, vals))
+        self._sym_cache: dict = {}
+        self._spec_cache: dict = {}
+
+    def _to_ring(self, expr, R) -> PolyElement:
+        return R(expr) if expr != 0 else R.zero
+
+    def _symbolic_family(self, key):
+        if key not in self._sym_cache:
+            cams = symbolic_cameras(self.m)
+            polys = [self._to_ring(e, self.R) for e in family(key, cams, plane_symbols())]
+            self._sym_cache[key] = {normalize(split_monomial(p)[1]) for p in polys if p}
+        return self._sym_cache[key]
+
+    def _specialize(self, p: PolyElement, vals) -> PolyElement:
+        out: dict = {}
+        for mon, c in p.terms():
+            c = sp.QQ(int(c))
+            mon = list(mon)
+            for k, name in self.cam_idx.items():
+                if mon[k]:
+                    c *= vals[name] ** mon[k]
+                    mon[k] = 0
+            t = tuple(mon)
+            out[t] = out.get(t, sp.QQ(0)) + c
+        return self.QQring.from_dict({k: v for k, v in out.items() if v})
+
+    def _spec_family(self, key, n):
+        if (key, n) not in self._spec_cache:
+            cams, _ = self.specs[n]
+            polys = (self._to_ring(e, self.QQring) for e in family(key, cams, plane_symbols()))
+            self._spec_cache[(key, n)] = [split_monomial(q)[1] for q in polys if q]
+        return self._spec_cache[(key, n)]
+
+    @staticmethod
+    def _rank(polys: list[PolyElement]) -> int:
+        monos = sorted({mon for p in polys for mon in p.keys()})
+        if not monos:
+            return 0
+        col = {mon: j for j, mon in enumerate(monos)}
+        rows = [[sp.QQ(0)] * len(monos) for _ in polys]
+        for i, p in enumerate(polys):
+            for mon, c in p.items():
+                rows[i][col[mon]] = c
+        return DomainMatrix(rows, (len(polys), len(monos)), sp.QQ).rank()
+
+    def _relation(self, h: PolyElement, key) -> str | None:
+        if normalize(h) in self._symbolic_family(key):
+            return "equal"
+        prop = span = True
+        for n, (_, vals) in enumerate(self.specs):
+            hs = self._specialize(h, vals)
+            fam = self._spec_family(key, n)
+            if not hs or not fam:
+                return None
+            prop &= any(self._rank([hs, f]) == 1 for f in fam)
+            span &= self._rank(fam + [hs]) == self._rank(fam)
+        return "proportional" if prop else ("span" if span else None)
+
+    def classify(self, mn: Minor) -> Classified:
+        mono_exp, h = split_monomial(mn.poly)
+        mono = self.R.from_dict({mono_exp: 1})
+        h = normalize(h)
+        deg = multidegree(h, self.groups)
+        support = tuple(v + 1 for v, d in enumerate(deg) if d)
+        has_plane = any(mon[k] for mon in h.monoms() for k in self.plane_idx)
+        if all(d <= 1 for d in deg):
+            for key in candidate_keys(self.pattern.letters, support, has_plane):
+                rel = self._relation(h, key)
+                if rel:
+                    return Classified(mn, mono, h, deg, family_name(key), rel,
+                                      f"{key[0]}:{key[1]}:{','.join(map(str, key[2]))}")
+        name = "multilinear (unnamed)" if all(d <= 1 for d in deg) else "non-multilinear"
+        return Classified(mn, mono, h, deg, name, None, None)
