@@ -1,0 +1,66 @@
+"""Instances of (50) at exact scenes: the rank bounds of Theorem 1 and the minors' vanishing."""
+import random
+
+import pytest
+import sympy as sp
+from hypothesis import given, strategies as st
+
+from theory.checks.minors_checks import classified
+from theory.matrices import pattern_matrix
+from theory.patterns import Pattern, all_patterns
+from theory.ranks import exact_rank
+from theory.scenes import quaternion_rotation, random_scene
+
+seeds = st.integers(0, 10**6)
+
+
+@given(st.tuples(*[st.integers(-7, 7)] * 4).filter(any))
+def test_quaternion_rotations_are_exactly_orthogonal(q):
+    R = quaternion_rotation(*q)
+    assert R.T * R == sp.eye(3) and R.det() == 1
+
+
+@given(seeds, st.integers(2, 4), st.booleans())
+def test_rank_within_theorem1_bounds_at_random_scenes(seed, m, plane):
+    sc = random_scene(m, seed, plane=plane)
+    for P in all_patterns(m, plane):
+        r = exact_rank(pattern_matrix(P, sc.features(P), sc.cams, sc.plane))
+        assert P.rank_lower_bound <= r <= P.rank_bound, (str(P), seed, r)
+
+
+def _values(sc, pattern):
+    vals = {}
+    for i, c in sc.cams.items():
+        for r in range(3):
+            vals[f"T{i}_{r + 1}"] = c.T[r]
+            for k in range(3):
+                vals[f"R{i}_{r + 1}{k + 1}"] = c.R[r, k]
+    for i, f in sc.features(pattern).items():
+        for k in range(3):
+            vals[f"{'x' if pattern.letters[i - 1] == 'p' else 'l'}{i}_{k + 1}"] = f[k]
+    if sc.plane is not None:
+        for k in range(3):
+            vals[f"pi_{k + 1}"] = sc.plane[0][k]
+        vals["pi_4"] = sc.plane[1]
+    return vals
+
+
+@pytest.mark.parametrize("pattern", ["ppp", "lpp", "lll", "pll", "plp", "ppl", "llp", "ppp+plane", "lll+plane"])
+def test_minors_vanish_on_images_of_a_scene_and_not_on_unrelated_images(pattern):
+    P = Pattern.parse(pattern)
+    cs = classified(pattern)
+    sc = random_scene(3, 31, plane=P.plane)
+    other = random_scene(3, 32, plane=P.plane)
+    vals = _values(sc, P)
+    unrelated = dict(vals)
+    for k, v in _values(other, P).items():
+        if k[0] in "xl":
+            unrelated[k] = v
+    ring = cs[0].minor.poly.ring
+    gens = [str(g) for g in ring.gens]
+
+    def ev(p, d):
+        return sum(sp.Rational(int(c)) * sp.prod([sp.Rational(d[g]) ** e for g, e in zip(gens, mon)])
+                   for mon, c in p.terms())
+    assert all(ev(c.minor.poly, vals) == 0 for c in cs)
+    assert any(ev(c.minor.poly, unrelated) != 0 for c in cs)

@@ -1,0 +1,1 @@
+"""Exact checks of the claims, registered into :mod:`theory.registry` on import."""
