@@ -11,7 +11,8 @@ views it involves, built from their own formulas:
   multiple of one classical polynomial / lies in the rational span of the family. This is exact
   linear algebra at those cameras; for generic cameras it holds except on a proper subvariety.
 
-A minor that matches nothing is ``non-multilinear`` when ``h`` is not multilinear, else ``multilinear (unnamed)``.
+A minor that matches nothing is ``non-multilinear`` when ``h`` has degree > 1 in some feature, else
+``multilinear in each feature (unnamed)``.
 """
 from __future__ import annotations
 
@@ -51,21 +52,29 @@ class Classified:
     name: str
     relation: str | None  # equal | proportional | span | None
     reference: str | None  # which classical polynomial family, with its views
+    feature_degrees: tuple[int, ...] = ()  # degree of the minor in each feature slot
 
     @property
     def reduced_multilinear(self) -> bool:
         return all(d <= 1 for d in self.reduced_multidegree)
 
 
-def _feature(kind: str, view: int):
-    return point_image(view) if kind == "p" else line_coimage(view)
+Slot = tuple[str, int, int]  # (letter 'p'/'l', view, feature index)
+
+
+def _feature(kind: str, view: int, feature: int = 1):
+    return point_image(view, feature) if kind == "p" else line_coimage(view, feature)
+
+
+def pattern_slots(pattern: Pattern) -> list[Slot]:
+    return [(ch, v, 1) for v, ch in enumerate(pattern.letters, start=1)]
 
 
 def family(key: tuple, cams: Mapping[int, Camera], plane) -> list[sp.Expr]:
-    """The classical polynomials named by ``key = (family, kinds, views)`` for the given cameras."""
-    fam, kinds, views = key
-    P = [(reference_camera() if v == 1 else cams[v]).Pi for v in views]
-    f = [_feature(k, v) for k, v in zip(kinds, views)]
+    """The classical polynomials named by ``key = (family, kinds, slots)`` for the given cameras."""
+    fam, kinds, slots = key
+    P = [(reference_camera() if v == 1 else cams[v]).Pi for _, v, _ in slots]
+    f = [_feature(k, v, j) for k, v, j in slots]
     if fam == "bilinear":
         return classical.bilinear(f[0], f[1], P[0], P[1])
     if fam == "tri":
@@ -83,11 +92,12 @@ def family(key: tuple, cams: Mapping[int, Camera], plane) -> list[sp.Expr]:
     raise KeyError(fam)
 
 
-def candidate_keys(letters: str, support: tuple[int, ...], has_plane: bool) -> list[tuple]:
-    """Classical families that could describe a factor involving the views ``support``."""
-    kinds = "".join(letters[v - 1] for v in support)
+def candidate_keys(support: tuple[Slot, ...], has_plane: bool) -> list[tuple]:
+    """Classical families that could describe a factor involving the feature slots ``support``."""
+    kinds = "".join(k for k, _, _ in support)
     if has_plane:
-        if len(support) == 2 and support[0] == 1 and kinds != "lp":
+        first_is_view1 = support[0][1] == 1
+        if len(support) == 2 and first_is_view1 and kinds != "lp":
             keys = [("hom", kinds, support)] + ([("rotplane", kinds, support)] if kinds == "ll" else [])
         else:
             keys = []
@@ -98,9 +108,9 @@ def candidate_keys(letters: str, support: tuple[int, ...], has_plane: bool) -> l
         if kinds == "lll":
             return [("rot", kinds, support), ("tri", kinds, support)]
         keys = []
-        for first in (v for v in support if letters[v - 1] == "p"):
-            order = (first,) + tuple(v for v in support if v != first)
-            keys.append(("tri", "".join(letters[v - 1] for v in order), order))
+        for first in (s for s in support if s[0] == "p"):
+            order = (first,) + tuple(s for s in support if s != first)
+            keys.append(("tri", "".join(k for k, _, _ in order), order))
         return keys
     if len(support) == 4:
         return [("quad", kinds, support)]
@@ -118,13 +128,25 @@ def family_name(key: tuple) -> str:
     return base
 
 
+def reference_of(key: tuple) -> str:
+    """``family:kinds:view[.feature],...``, e.g. ``tri:plp:2,1,3`` or ``tri:pll:1,2,2.f2``."""
+    fam, kinds, slots = key
+    return f"{fam}:{kinds}:" + ",".join(f"{v}" + (f".f{j}" if j > 1 else "") for _, v, j in slots)
+
+
 class Classifier:
     """Classifies the minors of one instance; caches the classical families it builds."""
 
-    def __init__(self, pattern: Pattern, ring, gens, seeds=SPECIALIZATION_SEEDS):
-        self.pattern, self.R, self.gens, self.seeds = pattern, ring, gens, seeds
-        self.m = pattern.views
+    def __init__(self, pattern: Pattern | None, ring, gens, seeds=SPECIALIZATION_SEEDS,
+                 slots: list[Slot] | None = None, m: int | None = None):
+        self.R, self.gens, self.seeds = ring, gens, seeds
+        self.slots = slots if slots is not None else pattern_slots(pattern)
+        self.m = m if m is not None else pattern.views
         self.groups = image_groups(ring, self.m)
+        self.slot_groups = []
+        for k, v, j in self.slots:
+            names = {s.name for s in _feature(k, v, j)}
+            self.slot_groups.append([n for n, g in enumerate(gens) if g.name in names])
         self.plane_idx = [k for k, g in enumerate(gens) if g.name.startswith("pi_")]
         self.QQring = ring.clone(domain=sp.QQ)
         self.cam_idx = {k: g.name for k, g in enumerate(gens) if symbol_info(g.name).kind in ("R", "T")}
@@ -201,13 +223,14 @@ class Classifier:
         mono = self.R.from_dict({mono_exp: 1})
         h = normalize(h)
         deg = multidegree(h, self.groups)
-        support = tuple(v + 1 for v, d in enumerate(deg) if d)
+        slot_deg = multidegree(h, self.slot_groups)
+        support = tuple(s for s, d in zip(self.slots, slot_deg) if d)
         has_plane = any(mon[k] for mon in h.monoms() for k in self.plane_idx)
-        if all(d <= 1 for d in deg):
-            for key in candidate_keys(self.pattern.letters, support, has_plane):
+        if all(d <= 1 for d in slot_deg):
+            for key in candidate_keys(support, has_plane):
                 rel = self._relation(h, key)
                 if rel:
-                    return Classified(mn, mono, h, deg, family_name(key), rel,
-                                      f"{key[0]}:{key[1]}:{','.join(map(str, key[2]))}")
-        name = "multilinear (unnamed)" if all(d <= 1 for d in deg) else "non-multilinear"
-        return Classified(mn, mono, h, deg, name, None, None)
+                    return Classified(mn, mono, h, deg, family_name(key), rel, reference_of(key),
+                                      multidegree(mn.poly, self.slot_groups))
+        name = "multilinear in each feature (unnamed)" if all(d <= 1 for d in slot_deg) else "non-multilinear"
+        return Classified(mn, mono, h, deg, name, None, None, multidegree(mn.poly, self.slot_groups))

@@ -121,3 +121,23 @@ def random_scene(m: int, seed: int, plane: bool = False, calibrated: bool = True
         if all(any(sc.image(i)) and any(sc.coimage(i)) and all(any(l) for l in sc.lines_through_point(i))
                for i in range(1, m + 1)) and (not plane or sc.plane[1] != 0):
             return sc
+
+
+def coplanar_points(m: int, seed: int, n: int = 4, coplanar: bool = True):
+    """Cameras and ``n`` random points, on one random plane when ``coplanar`` (Fig. 6), with their images.
+
+    Returns ``(cams, images)`` with ``images[i]`` the list of the ``n`` images in view ``i``.
+    """
+    rng = random.Random(seed)
+    while True:
+        cams = random_cameras(m, rng)
+        base = [sp.Matrix(_ints(rng, 3) + [1]) for _ in range(3)]
+        pts = base + [sum((rng.randint(-4, 4) * b for b in base), sp.zeros(4, 1)) for _ in range(n - 3)]
+        if not coplanar:
+            pts = base + [sp.Matrix(_ints(rng, 3) + [1]) for _ in range(n - 3)]
+        if any(p[3] == 0 for p in pts):
+            continue
+        sc = Scene(cams, pts[0], pts[1])
+        imgs = {i: [sc.image(i, P) for P in pts] for i in range(1, m + 1)}
+        if all(any(x) for xs in imgs.values() for x in xs):
+            return cams, imgs

@@ -1,0 +1,1 @@
+"""The ``mvrank`` console command (see ``mvrank --help``)."""

@@ -1,0 +1,142 @@
+"""``mvrank``: constraint tables, the claims ledger, and consistency checks of a user's features.
+
+Every error a user can cause is reported as one line ``mvrank: error: ...`` with exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+TABLE_VIEWS = (2, 6)
+
+
+class UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(message)
+
+
+def _version() -> str:
+    try:
+        return version("mvrank")
+    except PackageNotFoundError:
+        return "0+unknown"
+
+
+def parse_views(text: str) -> tuple[int, ...]:
+    """``3``, ``2..5`` or ``2,4``."""
+    try:
+        if ".." in text:
+            a, b = text.split("..")
+            views = tuple(range(int(a), int(b) + 1))
+        else:
+            views = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise UsageError(f"--views: expected N, A..B or A,B,... (got {text!r})") from None
+    if not views:
+        raise UsageError(f"--views: empty range {text!r}")
+    lo, hi = TABLE_VIEWS
+    bad = [v for v in views if not lo <= v <= hi]
+    if bad:
+        raise UsageError(f"--views: a multiple-view matrix needs at least {lo} views and tables go up to {hi} (got {bad[0]})")
+    return views
+
+
+def _progress(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def cmd_tables(args) -> int:
+    import sympy
+
+    from theory.patterns import Pattern, PatternError
+    from theory.table_writers import EXTENSIONS, WRITERS
+    from theory.tables import build_instance, classification_note, default_specs
+
+    views = parse_views(args.views) if args.views else None
+    patterns = None
+    if args.patterns:
+        patterns = [p for chunk in args.patterns for p in chunk.split(",") if p]
+        try:
+            parsed = [Pattern.parse(p) for p in patterns]
+        except PatternError as e:
+            raise UsageError(str(e)) from None
+        for p in parsed:
+            if views and p.views not in views:
+                raise UsageError(f"pattern {p!s} has {p.views} views but --views is {args.views}")
+        views = views or tuple(sorted({p.views for p in parsed}))
+    views = views or (2, 3, 4)
+    formats = list(WRITERS) if args.format == "all" else [args.format]
+    specs = default_specs(views, patterns)
+    t0 = time.perf_counter()
+    results = {}
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        futures = {pool.submit(build_instance, s): s for s in specs}
+        done = 0
+        from concurrent.futures import as_completed
+        for fut in as_completed(futures):
+            s = futures[fut]
+            results[s] = fut.result()
+            done += 1
+            t = results[s]["timing"]
+            _progress(f"[{done}/{len(specs)}] {s.id}: {results[s]['record']['counts']['minors']} minor(s) "
+                      f"({sum(t.values()):.1f} s: minors {t['minors']:.1f}, classification {t['classification']:.1f})")
+    records = [results[s]["record"] for s in specs]
+    command = "mvrank tables" + (f" --views {args.views}" if args.views else "") + \
+        (f" --patterns {' '.join(patterns)}" if patterns else "") + (f" --format {args.format}" if args.format != "all" else "")
+    doc = {"mvrank_version": _version(), "sympy_version": sympy.__version__, "command": command,
+           "classification": classification_note(), "instances": records}
+    out = Path(args.out)
+    if args.out == "-":
+        if len(formats) != 1:
+            raise UsageError("--out - (standard output) needs a single --format")
+        sys.stdout.write(WRITERS[formats[0]](doc))
+    else:
+        from .output import write_atomically
+        write_atomically({out / f"tables.{EXTENSIONS[f]}": WRITERS[f](doc) for f in formats})
+        _progress(f"wrote {', '.join(str(out / f'tables.{EXTENSIONS[f]}') for f in formats)}")
+    total = {k: sum(results[s]["timing"][k] for s in specs) for k in ("matrix_and_generic_rank", "minors", "classification")}
+    _progress(f"{len(specs)} instances in {time.perf_counter() - t0:.1f} s wall with {args.jobs} job(s); CPU time by stage: "
+              + ", ".join(f"{k} {v:.1f} s" for k, v in total.items()))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="mvrank", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"mvrank {_version()}")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    t = sub.add_parser("tables", help="constraint tables of every instance of the multiple-view matrix")
+    t.add_argument("--views", help="views: N, A..B or A,B (default 2..4)")
+    t.add_argument("--patterns", nargs="+", help="patterns such as ppp lpp pll+plane (first letter is D_1)")
+    t.add_argument("--format", choices=["md", "tex", "csv", "json", "all"], default="all")
+    t.add_argument("--out", default="mvrank-out/tables", help="output directory, or - for standard output")
+    t.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    t.set_defaults(func=cmd_tables)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
+        return args.func(args)
+    except UsageError as e:
+        print(f"mvrank: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mvrank: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
