@@ -151,16 +151,17 @@ def M_corner(xs: Mapping[int, Vec], lines: Mapping[int, Sequence[Vec]], cams) ->
     return multiple_view_matrix(sp.Matrix(xs[1]), Dp, cams)
 
 
-def P_i(corners: Sequence[tuple[sp.Expr, Vec, Vec, Sequence[Vec]]]) -> sp.Matrix:
+def P_i(corners: Sequence[tuple[sp.Expr, Vec, Vec, Sequence[Vec]]], point_rows: bool = True) -> sp.Matrix:
     """``P_i`` (62): rows ``[lambda_1^j hat(x_i^j) (x) x_1^{jT}, hat(x_i^j)]`` and ``[lambda_1^j l_i^{kjT} (x) x_1^{jT}, l_i^{kjT}]``.
 
     ``corners`` lists ``(lambda_1^j, x_1^j, x_i^j, [l_i^{kj}])``; ``P_i [vec(R_i); T_i] = 0`` is (61) with
-    ``vec`` row-major ``[r11, r12, r13, r21, ...]`` as in the paper.
+    ``vec`` row-major ``[r11, r12, r13, r21, ...]`` as in the paper. ``point_rows=False`` keeps only the
+    line rows (corners whose point is not observed in view ``i``).
     """
     rows = []
     for lam, x1, xi, ls in corners:
         x1t = sp.Matrix(x1).T
-        for D in [hat(xi)] + [sp.Matrix(l).T for l in ls]:
+        for D in ([hat(xi)] if point_rows else []) + [sp.Matrix(l).T for l in ls]:
             rows.append((lam * sp.kronecker_product(D, x1t)).row_join(D))
     return sp.Matrix.vstack(*rows)
 

@@ -1,0 +1,703 @@
+"""Numeric cross-checks (and the exact checks that need degenerate configurations) of the rank claims.
+
+Every case evaluates theory's matrices at an exact configuration from :mod:`numeric.configurations`,
+takes its exact rank over QQ and its mpmath rank at ``DPS`` digits, and compares both with the claim.
+"""
+from __future__ import annotations
+
+import random
+
+import mpmath
+import sympy as sp
+
+from theory import classical
+from theory.checks.minors_checks import classified
+from theory.claims import claim  # noqa: F401
+from theory.matrices import (M_corner, M_l, M_lp, M_p, M_pl, M_tilde_pl, N_l, N_p, P_i, pattern_matrix,
+                             virtual_features)
+from theory.minors import minors, polynomial_ring
+from theory.patterns import Pattern, all_patterns
+from theory.ranks import exact_rank
+from theory.registry import Evidence, check, verdict_of
+from theory.scenes import coplanar_points, random_cameras, random_scene
+from theory.symbols import hat, point_image
+
+from . import configurations as cf
+from .crosscheck import DPS, RankTable
+from .ranks import null_vector, numerical_rank, to_mp
+
+SEEDS = (3, 4, 5)
+
+
+def _points(sc, m):
+    return {i: sc.image(i) for i in range(1, m + 1)}
+
+
+def _lines(sc, m):
+    return {i: sc.coimage(i) for i in range(1, m + 1)}
+
+
+# ---------------------------------------------------------------- Section 3.1: points
+@check("C01", "residual-and-rank-mpmath", "numeric")
+def c01_numeric():
+    worst, t = 0, RankTable()
+    with mpmath.workdps(DPS):
+        for m in (2, 3, 4, 5):
+            for s in SEEDS:
+                sc = random_scene(m, 10 * m + s)
+                N = N_p(_points(sc, m), sc.cams)
+                u = sp.Matrix(list(sc.X) + [-1] * m)  # x_i = Pi_i X: every depth is 1
+                worst = max(worst, float(mpmath.mnorm(to_mp(N) * to_mp(u), 1)))
+                t.add(f"m={m}", N, m + 3)
+    return t.evidence("holds", "||N_p u|| at dps 50 and the rank of N_p (= m+3 generically)", SEEDS,
+                      {"max residual": worst}, ok=worst < 1e-40)
+
+
+@check("C02", "residual-and-rank-mpmath", "numeric")
+def c02_numeric():
+    worst, t = 0, RankTable()
+    for m in (2, 3, 4, 5):
+        for s in SEEDS:
+            sc = random_scene(m, 20 * m + s)
+            N = N_l(_lines(sc, m), sc.cams)
+            with mpmath.workdps(DPS):
+                worst = max(worst, float(mpmath.mnorm(to_mp(N) * to_mp(sc.X), 1)),
+                            float(mpmath.mnorm(to_mp(N) * to_mp(sc.V), 1)))
+            t.add(f"m={m}", N, 2)
+    return t.evidence("holds", "||N_l X_o||, ||N_l V|| at dps 50 and rank N_l", SEEDS, {"max residual": worst},
+                      ok=worst < 1e-40)
+
+
+@check("C03", "Dp-singular-values", "numeric")
+def c03_numeric():
+    worst = 0
+    rng = random.Random(7)
+    with mpmath.workdps(DPS):
+        for _ in range(20):
+            x = sp.Matrix([rng.randint(-9, 9) for _ in range(3)])
+            if not any(x):
+                continue
+            D = to_mp(sp.Matrix.vstack(x.T, hat(x)))
+            s = mpmath.svd_r(D, compute_uv=False)
+            nx = mpmath.sqrt(sum(mpmath.mpf(int(v)) ** 2 for v in x))
+            worst = max(worst, max(abs(v - nx) for v in s))
+    return Evidence(verdict_of(worst < 1e-45), "all singular values of [x^T; hat(x)] equal |x| (mpmath dps 50)",
+                    "mpmath dps=50", {"max |sigma - |x||": float(worst), "samples": 20}, seed=7)
+
+
+def _c04_cases():
+    cases = []
+    for m in (2, 3, 4):
+        for s in SEEDS:
+            cases.append((f"random m={m}", random_scene(m, 30 * m + s), m))
+            cases.append((f"baseline o1o2 m={m}", cf.point_on_baseline(m, 30 * m + s), m))
+            cases.append((f"collinear centres, point on line m={m}", cf.collinear_centres(m, 30 * m + s), m))
+            cases.append((f"collinear centres, point off m={m}", cf.collinear_centres(m, 30 * m + s, False), m))
+            inf = random_scene(m, 30 * m + s)
+            inf.X = sp.Matrix(list(inf.X[:3]) + [0])
+            cases.append((f"point at infinity m={m}", inf, m))
+    return cases
+
+
+@check("C04", "rank-relation", "exact")
+def c04():
+    t, bad = RankTable(), []
+    for label, sc, m in _c04_cases():
+        xs = _points(sc, m)
+        rm, _ = t.add(label + " M_p", M_p(xs, sc.cams))
+        rn, _ = t.add(label + " N_p", N_p(xs, sc.cams))
+        if not (rm == rn - (m + 2) and 0 <= rm <= 1):
+            bad.append((label, rm, rn))
+    return t.evidence("holds", "exact and mpmath ranks of M_p and N_p on random, baseline, collinear-centre and "
+                      "infinite points", SEEDS, {"violations": bad}, ok=not bad)
+
+
+@check("C05", "kernel-finite-and-infinite", "exact")
+def c05():
+    finite_ok, numeric_ok, infinite = True, True, []
+    for m in (2, 3, 4):
+        for s in SEEDS:
+            sc = random_scene(m, 40 * m + s)
+            X = sc.X
+            xs = _points(sc, m)
+            xs[1] = X[:3, :] / X[2]  # normalised: lambda_1 = Z
+            M = M_p(xs, sc.cams)
+            finite_ok &= M * sp.Matrix([X[2], 1]) == sp.zeros(M.rows, 1) and exact_rank(M) == 1
+            v = null_vector(M)
+            numeric_ok &= abs(v[0] / v[1] - mpmath.mpf(int(X[2].p)) / int(X[2].q)) < mpmath.mpf(10) ** -40
+            sc.X = sp.Matrix(list(X[:3]) + [0])
+            xi = _points(sc, m)
+            xi[1] = sc.X[:3, :] / sc.X[2]
+            Mi = M_p(xi, sc.cams)
+            infinite.append({"m": m, "seed": 40 * m + s, "kernel": [str(k) for k in Mi.nullspace()[0]],
+                             "rank": exact_rank(Mi)})
+    at_inf_is_10 = all(r["kernel"][1] == "0" and r["rank"] == 1 for r in infinite)
+    verdict = "refined" if finite_ok and numeric_ok and at_inf_is_10 else ("holds" if finite_ok and numeric_ok else "fails")
+    return Evidence(verdict, "M_p [lambda_1, 1] = 0 exactly for finite points (x_1 normalised, lambda_1 = Z) and the "
+                    "mpmath null vector ratio; exact kernel for points at infinity", "QQ and mpmath dps=50",
+                    {"finite: kernel [lambda_1, 1]": finite_ok, "mpmath ratio = lambda_1": numeric_ok,
+                     "points at infinity (X = [X; 0])": infinite[:3]}, seed=SEEDS)
+
+
+def _eval_ratio(p, q, gens, rng, n=3):
+    """``p / q`` at ``n`` random points (mpmath dps 50): equal values mean ``p = c q`` as polynomials (w.h.p.)."""
+    fp = sp.lambdify(gens, p.as_expr(), "mpmath")
+    fq = sp.lambdify(gens, q.as_expr(), "mpmath")
+    vals = []
+    with mpmath.workdps(DPS):
+        for _ in range(n):
+            pt = [mpmath.mpf(rng.randint(-10**6, 10**6)) / 10**5 for _ in gens]
+            vals.append(fp(*pt) / fq(*pt))
+        return max(abs(v - vals[0]) / abs(vals[0]) for v in vals)
+
+
+@check("C06", "evaluate-minor-over-bilinear", "numeric")
+def c06_numeric():
+    rng, worst, n = random.Random(606), 0, 0
+    for m in (2, 3):
+        cams = random_cameras(m, random.Random(600 + m), calibrated=False)
+        xs = {i: point_image(i) for i in range(1, m + 1)}
+        Rg = polynomial_ring(set().union(*[set(v) for v in xs.values()]), sp.QQ)
+        R, gens = Rg
+        for mn in minors(M_p(xs, cams), 2, m, Rg):
+            i = 2 + mn.rows[0] // 3
+            if mn.rows[1] // 3 != mn.rows[0] // 3:
+                continue
+            k = 3 - mn.rows[0] % 3 - mn.rows[1] % 3  # the coordinate of x_i left out by the two rows
+            b = R(classical.bilinear(xs[1], xs[i], sp.eye(3).row_join(sp.zeros(3, 1)), cams[i].Pi)[0])
+            worst = max(worst, _eval_ratio(mn.poly, R(xs[i][k]) * b, gens, rng))
+            n += 1
+    return Evidence(verdict_of(n > 0 and worst < 1e-40), "ratio of each within-block minor to x_{i,k} times the H&Z "
+                    "bilinear at 3 random points, mpmath dps 50, exact random cameras", "mpmath dps=50",
+                    {"minors": n, "max relative spread of the ratio": float(worst)}, seed=(606, 602, 603))
+
+
+@check("C07", "span-by-evaluation", "numeric")
+def c07_numeric():
+    rng = random.Random(707)
+    cams = random_cameras(3, random.Random(701), calibrated=False)
+    xs = {i: point_image(i) for i in (1, 2, 3)}
+    gens = [s for i in (1, 2, 3) for s in xs[i]]
+    Rg = polynomial_ring(gens, sp.QQ)
+    cross = [mn.poly for mn in minors(M_p(xs, cams), 2, 3, Rg) if mn.multidegree == (1, 1, 1)]
+    nmin = [mn.poly for mn in minors(N_p(xs, cams), 7, 3, Rg)]
+    pts = [[sp.Rational(rng.randint(-99, 99), rng.randint(1, 9)) for _ in gens] for _ in range(40)]
+
+    def dim(polys):
+        fs = [sp.lambdify(Rg[1], p.as_expr(), "mpmath") for p in polys]
+        with mpmath.workdps(DPS):
+            E = sp.Matrix([[sp.Float(f(*[mpmath.mpf(int(v.p)) / int(v.q) for v in pt]), DPS) for f in fs] for pt in pts])
+        return numerical_rank(E, DPS)
+    d19, dnp, dun = dim(cross), dim(nmin), dim(cross + nmin)
+    verdict = "refined" if d19.rank < dnp.rank == dun.rank else ("holds" if d19.rank == dnp.rank == dun.rank else "fails")
+    return Evidence(verdict, "numerical rank of the evaluation matrix of the polynomials at 40 random rational points "
+                    "(an independent route to the span dimensions)", "mpmath dps=50",
+                    {"dim span (19)": d19.rank, "dim span N_p minors": dnp.rank, "dim union": dun.rank,
+                     "gaps": [d19.gap, dnp.gap, dun.gap]}, seed=(701, 707))
+
+
+@check("C10", "rank-zero-iff-centre-line", "exact")
+def c10():
+    t = RankTable()
+    for s in SEEDS:
+        for m in (2, 3, 4):
+            t.add(f"collinear centres, point on line m={m}", M_p(_points(cf.collinear_centres(m, s), m),
+                                                                  cf.collinear_centres(m, s).cams), 0)
+            sc = cf.collinear_centres(m, s, False)
+            t.add(f"collinear centres, point off m={m}", M_p(_points(sc, m), sc.cams), 1)
+            sc = random_scene(m, 100 + s)
+            t.add(f"generic m={m}", M_p(_points(sc, m), sc.cams), 1)
+            t.add(f"generic m={m}: N_p has a 1-dim kernel", N_p(_points(sc, m), sc.cams), m + 3)
+        sc = cf.point_on_baseline(2, s)
+        t.add("m=2, point on the (only) baseline", M_p(_points(sc, 2), sc.cams), 0)
+        for m in (3, 4):
+            sc = cf.point_on_baseline(m, s)
+            t.add(f"point on baseline o1o2 only, m={m}", M_p(_points(sc, m), sc.cams), 1)
+    return t.evidence("holds", "exact and mpmath ranks of M_p: point on the centre line, off it, on one baseline only",
+                      SEEDS)
+
+
+# ---------------------------------------------------------------- Section 3.2: lines
+@check("C11", "ranks-mpmath-degenerate", "numeric")
+def c11_numeric():
+    t, bad = RankTable(), []
+    for m in (2, 3, 4, 5):
+        for s in SEEDS:
+            for label, sc in (("random", random_scene(m, 110 + s)), ("coplanar centres+L", cf.coplanar_centres_line(m, s)),
+                              ("coplanar centres, L off", cf.coplanar_centres_line(m, s, False))):
+                ls = _lines(sc, m)
+                _, a = t.add(f"{label} M_l m={m}", M_l(ls, sc.cams))
+                _, b = t.add(f"{label} N_l m={m}", N_l(ls, sc.cams))
+                if a.rank != b.rank - 1:
+                    bad.append((label, m, s, a.rank, b.rank))
+    return t.evidence("holds", "mpmath and exact ranks of M_l, N_l on random and coplanar-centre scenes", SEEDS,
+                      {"violations": bad}, ok=not bad)
+
+
+@check("C12", "direction-and-distance", "exact")
+def c12():
+    out, ok = [], True
+    for calibrated in (True, False):
+        for m in (2, 3, 4):
+            rng = random.Random(120 + m)
+            cams = random_cameras(m, rng, calibrated)
+            X, d = sp.Matrix([rng.randint(-9, 9) for _ in range(3)]), sp.Matrix([rng.randint(-9, 9) for _ in range(3)])
+            sc = cf.Scene(cams, cf.homog(X), cf.homog(X + d))
+            ls = _lines(sc, m)
+            l1 = ls[1] / sp.sqrt((ls[1].T * ls[1])[0])
+            ls[1] = l1
+            Ml = M_l(ls, cams)
+            for r in range(Ml.rows):
+                if Ml[r, 3] == 0:
+                    continue
+                v = sp.simplify(Ml[r, :3].T / Ml[r, 3])
+                dist2 = ((hat(d) * X).T * (hat(d) * X))[0] / (d.T * d)[0]
+                par = sp.simplify(hat(v) * d) == sp.zeros(3, 1)
+                dis = sp.simplify(1 / (v.T * v)[0] - dist2) == 0
+                ok &= par and dis
+                out.append((calibrated, m, r, par, dis))
+    return Evidence(verdict_of(ok and bool(out)), "exact: row [v, 1] of M_l with |l_1| = 1; v x d = 0 and 1/|v|^2 equals "
+                    "the squared distance of L to o_1, for rotations and for arbitrary invertible R_i", "QQ(sqrt)",
+                    {"rows checked": len(out), "all parallel and at the right distance": ok,
+                     "uncalibrated R_i included": True}, seed=(122, 123, 124))
+
+
+@check("C14", "translation-invariance", "numeric")
+def c14_numeric():
+    worst, n = 0, 0
+    rng = random.Random(140)
+    for pat in ("lll", "llll"):
+        for c in classified(pat):
+            if c.name != "line trilinear (25)":
+                continue
+            gens = list(c.minor.poly.ring.symbols)
+            f = sp.lambdify(gens, c.minor.poly.as_expr(), "mpmath")
+            with mpmath.workdps(DPS):
+                base = [mpmath.mpf(rng.randint(-999, 999)) / 100 for _ in gens]
+                moved = [mpmath.mpf(rng.randint(-999, 999)) / 100 if str(g).startswith("T") else b
+                         for g, b in zip(gens, base)]
+                a, b = f(*base), f(*moved)
+                worst = max(worst, abs(a - b) / max(abs(a), 1))
+            n += 1
+    return Evidence(verdict_of(n > 0 and worst < 1e-45), "value of each (25) minor with all T_i redrawn, mpmath dps 50",
+                    "mpmath dps=50", {"minors": n, "max relative change": float(worst)}, seed=140)
+
+
+@check("C15", "lines-through-epipoles", "exact")
+def c15():
+    t, vanish = RankTable(), True
+    for m in (3, 4):
+        for s in SEEDS:
+            cams, ls = cf.lines_orthogonal_to_translation(m, 150 + s)
+            M = M_l(ls, cams)
+            for i in range(M.rows):
+                for j in range(i + 1, M.rows):
+                    tri26 = M[j, 3] * M[i, :3] - M[i, 3] * M[j, :3]
+                    vanish &= tri26 == sp.zeros(1, 3)
+            t.add(f"l_i^T T_i = 0, m={m}", M, 2)
+    return t.evidence("holds", "lines with l_i^T T_i = 0: every (26) vanishes yet rank M_l = 2 (exact and mpmath)",
+                      tuple(150 + s for s in SEEDS), {"(26) all zero": vanish}, ok=vanish)
+
+
+def centres_and_line_coplanar(sc) -> bool:
+    """Geometry, not ranks: the homogeneous points ``o_1 .. o_m, X, V`` span at most a plane."""
+    pts = [cf.homog(sp.zeros(3, 1))] + [cf.homog(cf.centre(c)) for c in sc.cams.values()] + [sc.X, sc.V]
+    return exact_rank(sp.Matrix.hstack(*pts)) <= 3
+
+
+@check("C16", "rank-zero-iff-coplanar", "exact")
+def c16():
+    t = RankTable()
+    kinds = {True: 0, False: 0}
+    for m in (2, 3, 4, 5):
+        for s in SEEDS:
+            for label, sc in (("centres and L coplanar", cf.coplanar_centres_line(m, s)),
+                              ("centres coplanar, L lifted", cf.coplanar_centres_line(m, s, False)),
+                              ("generic", random_scene(m, 160 + s))):
+                cop = centres_and_line_coplanar(sc)
+                kinds[cop] += 1
+                t.add(f"{label} m={m} (coplanar: {cop})", M_l(_lines(sc, m), sc.cams), 0 if cop else 1)
+    return t.evidence("holds", "exact and mpmath ranks of M_l against coplanarity of o_1..o_m and L decided "
+                      "geometrically (rank of the homogeneous points)", SEEDS,
+                      {"coplanar cases": kinds[True], "non-coplanar cases": kinds[False]},
+                      ok=kinds[True] > 0 and kinds[False] > 0)
+
+
+# ---------------------------------------------------------------- Section 3.3: incidence
+@check("C17", "rank-chain-degenerate", "numeric")
+def c17_numeric():
+    t, bad = RankTable(), []
+    for m in (2, 3, 4):
+        for s in SEEDS:
+            cases = [("random", random_scene(m, 170 + s)), ("collinear centres, point on line", cf.collinear_centres(m, s))]
+            for label, sc in cases:
+                xs, l1 = _points(sc, m), sc.coimage(1)
+                _, a = t.add(f"{label} M_lp m={m}", M_lp(l1, xs, sc.cams))
+                _, b = t.add(f"{label} N_p m={m}", N_p(xs, sc.cams))
+                if not 1 <= a.rank <= b.rank - (m + 1) <= 2:
+                    bad.append((label, m, a.rank, b.rank))
+    return t.evidence("holds", "mpmath and exact ranks: 1 <= rank M_lp <= rank N_p - (m+1) <= 2", SEEDS,
+                      {"violations": bad}, ok=not bad)
+
+
+@check("C20", "distinct-lines-through-point", "exact")
+def c20_ranks():
+    t = RankTable()
+    for m in (3, 4, 5):
+        for s in SEEDS:
+            sc = random_scene(m, 200 + s, extra_lines_per_view=1)
+            ls = {i: sc.lines_through_point(i)[0] for i in range(2, m + 1)}
+            t.add(f"one line per view, all different, m={m}", M_pl(sc.image(1), ls, sc.cams), 1)
+            t.add(f"lines not through the point m={m}", M_pl(sc.image(1), {i: sc.coimage(i, sp.Matrix([1, 2, 3, 1])) + sp.Matrix([0, 0, 1])
+                                                                        for i in range(2, m + 1)}, sc.cams), 2)
+    return t.evidence("holds", "rank M_pl with a different 3-D line through p in every view (exact, mpmath)", SEEDS)
+
+
+@check("C21", "plane-rows-keep-bounds", "exact")
+def c21():
+    t, notes = RankTable(), []
+    for m in (2, 3, 4):
+        for s in SEEDS:
+            sc = random_scene(m, 210 + s, plane=True)
+            xs, ls = _points(sc, m), _lines(sc, m)
+            t.add(f"M_p+plane m={m}", M_p(xs, sc.cams, sc.plane), 1)
+            t.add(f"M_l+plane m={m}", M_l(ls, sc.cams, sc.plane), 1)
+            t.add(f"M_lp+plane m={m}", M_lp(ls[1], xs, sc.cams, sc.plane), 2)
+            t.add(f"M_pl+plane m={m}", M_pl(xs[1], ls, sc.cams, sc.plane), 1)
+            cc = cf.collinear_centres(m, s)
+            cc.plane = cf.plane_through(cc.X, cc.V, rng=random.Random(s))
+            r0 = exact_rank(M_p(_points(cc, m), cc.cams))
+            e, _ = t.add(f"collinear centres+point on line, with plane m={m}", M_p(_points(cc, m), cc.cams, cc.plane))
+            notes.append((m, r0, e))
+    resolved = all(r0 == 0 and e == 1 for _, r0, e in notes)
+    return t.evidence("holds", "exact and mpmath ranks with the plane rows of Cor. 5 on coplanar scenes", SEEDS,
+                      {"(m, rank M_p, rank with plane row) on the centre line": notes,
+                       "plane row lifts the rank-0 degeneracy": resolved})
+
+
+@check("C22", "homography-vanishes", "exact")
+def c22_values():
+    worst, exact_ok = 0, True
+    for m in (2, 3, 4):
+        for s in SEEDS:
+            sc = random_scene(m, 220 + s, plane=True)
+            pi1, pi2 = sc.plane
+            for i in range(2, m + 1):
+                H = sc.cams[i].R - sc.cams[i].T * pi1 / pi2
+                v = hat(sc.image(i)) * H * sc.image(1)
+                exact_ok &= v == sp.zeros(3, 1)
+                lv = sc.coimage(i).T * H * hat(sc.coimage(1))
+                exact_ok &= lv == sp.zeros(1, 3)
+                with mpmath.workdps(DPS):
+                    worst = max(worst, float(mpmath.mnorm(to_mp(hat(sc.image(i))) * to_mp(H) * to_mp(sc.image(1)), 1)))
+    return Evidence(verdict_of(exact_ok and worst < 1e-40), "(46) and (47) with pi^2 != 0 on exact coplanar scenes, "
+                    "exactly and at dps 50", "QQ and mpmath dps=50", {"exact zero": exact_ok, "max residual": worst},
+                    seed=SEEDS)
+
+
+@check("C23", "duality", "exact")
+def c23():
+    t = RankTable()
+    for m in (3, 4):
+        for s in SEEDS:
+            cams, imgs = coplanar_points(m, 230 + s)
+            l = {i: hat(imgs[i][0]) * imgs[i][1] for i in imgs}
+            t.add(f"line through two coplanar points m={m}", M_l(l, cams), 1)
+            cams, imgs = coplanar_points(m, 230 + s, coplanar=False)
+            l = {i: hat(imgs[i][0]) * imgs[i][1] for i in imgs}
+            t.add(f"line through two points, no plane assumed m={m}", M_l(l, cams), 1)
+            cams, imgs = coplanar_points(m, 230 + s)
+            x5 = {i: virtual_features(imgs[i])[2] for i in imgs}
+            t.add(f"intersection of two coplanar lines m={m}", M_p(x5, cams), 1)
+            cams, imgs = coplanar_points(m, 230 + s, coplanar=False)
+            x5 = {i: virtual_features(imgs[i])[2] for i in imgs}
+            t.add(f"'intersection' of two skew lines m={m}", M_p(x5, cams), 2)
+    return t.evidence("holds", "exact and mpmath ranks of the dual virtual features (48)", SEEDS, {
+        "finding": "points -> line needs no plane; lines -> point needs coplanarity (skew lines give rank 2)"})
+
+
+@check("C24", "coplanarity-and-degree", "exact")
+def c24():
+    t = RankTable()
+    for m in (2, 3, 4):
+        for s in SEEDS:
+            cams, imgs = coplanar_points(m, 240 + s)
+            t.add(f"coplanar m={m}", M_tilde_pl(imgs, cams), 1)
+            cams, imgs = coplanar_points(m, 240 + s, coplanar=False)
+            t.add(f"not coplanar m={m}", M_tilde_pl(imgs, cams), 2)
+    from theory.tables import InstanceSpec, build_instance
+    degrees = set()
+    for m in (2, 3):
+        rec = build_instance(InstanceSpec(m, "coplanar"))["record"]
+        for mn in rec["minors"]:
+            degrees |= set(mn["feature_degrees"].values())
+    iff = not t.disagreements
+    quadratic = degrees == {2} or 2 in degrees
+    verdict = "fails" if not iff else ("holds" if quadratic else "refined")
+    return Evidence(verdict, "exact and mpmath ranks of (49) for coplanar and non-coplanar points; degrees of its minors "
+                    "in each point image (symbolic cameras, m = 2, 3)", "QQ and mpmath dps=50",
+                    {**t.numbers(), "degrees in a single image x_i^j": sorted(degrees)}, seed=SEEDS)
+
+
+# ---------------------------------------------------------------- Section 4: Theorem 1
+def _theorem1_numeric(plane: bool) -> Evidence:
+    t = RankTable()
+    for m in range(2, 7):
+        for P in all_patterns(m, plane):
+            sc = random_scene(m, 2500 + m, plane=plane)
+            t.add(f"m={m} {P}", pattern_matrix(P, sc.features(P), sc.cams, sc.plane), P.rank_bound)
+    for m in (3, 4):
+        for P in all_patterns(m, plane):
+            for label, sc in (("collinear centres", cf.collinear_centres(m, 2500 + m)),
+                              ("point at infinity", cf.collinear_centres(m, 2500 + m, False))):
+                if label == "point at infinity":
+                    sc.X = sp.Matrix(list(sc.X[:3]) + [0])
+                if plane:
+                    sc.plane = cf.plane_through(sc.X, sc.V, rng=random.Random(m))
+                e, d = t.add(f"{label} {P}", pattern_matrix(P, sc.features(P), sc.cams, sc.plane))
+                if not P.rank_lower_bound <= e <= P.rank_bound:
+                    t.rows[-1]["expected"] = -1
+    return t.evidence("holds-generic", "mpmath rank (dps 50) equals the exact rank and the bound at random scenes; within "
+                      "the bounds on degenerate scenes", tuple(2500 + m for m in range(2, 7)))
+
+
+@check("C25", "mpmath-all-patterns", "numeric")
+def c25_numeric():
+    return _theorem1_numeric(False)
+
+
+@check("C27", "mpmath-all-patterns-plane", "numeric")
+def c27_numeric():
+    return _theorem1_numeric(True)
+
+
+@check("C28", "infinity-and-folding", "exact")
+def c28():
+    t = RankTable()
+    for m in (3, 4):
+        for P in all_patterns(m):
+            sc = random_scene(m, 280 + m)
+            sc.X = sp.Matrix(list(sc.X[:3]) + [0])
+            t.add(f"point at infinity {P}", pattern_matrix(P, sc.features(P), sc.cams), P.rank_bound)
+            sc.V = sp.Matrix(list(sc.V[:3]) + [0])
+            t.add(f"point and line at infinity {P}", pattern_matrix(P, sc.features(P), sc.cams), P.rank_bound)
+    fold = {}
+    for name, q in (("flat", (1, 0)), ("folded", (2, 1))):
+        cams, verts = cf.folded_sheet(281, q)
+        sc = cf.Scene(cams, verts[0], verts[1])
+        imgs = {i: [sc.image(i, v) for v in verts] for i in range(1, 5)}
+        corner_ranks = []
+        for a in range(4):
+            nb = [verts[(a + 1) % 4], verts[(a - 1) % 4]]
+            xs = {i: sc.image(i, verts[a]) for i in range(1, 5)}
+            lines = {i: [hat(sc.image(i, verts[a])) * sc.image(i, b) for b in nb] for i in range(2, 5)}
+            corner_ranks.append(t.add(f"{name}: vertex {a} with its edges", M_corner(xs, lines, cams), 1)[0])
+        e, _ = t.add(f"{name}: (49) on the four vertices", M_tilde_pl(imgs, cams), 1 if name == "flat" else 2)
+        fold[name] = {"vertex ranks": corner_ranks, "(49) rank": e}
+    ok = not t.disagreements
+    return Evidence("refined" if ok else "fails", "exact and mpmath ranks at infinity, and for a square folded along "
+                    "its diagonal", "QQ and mpmath dps=50", {**t.numbers(), "sheet": fold,
+                    "finding": "vertex-and-edge conditions survive the fold; the coplanarity condition (49) of the "
+                               "sheet does not (rank 1 -> 2): only incidences that the map keeps are kept"}, seed=(281, 283, 284))
+
+
+@check("C29", "occlusion-and-mismatch", "exact")
+def c29():
+    t = RankTable()
+    for m in (3, 4, 5):
+        for s in SEEDS:
+            sc = random_scene(m, 290 + s, extra_lines_per_view=2)
+            xs = _points(sc, m)
+            M = M_p(xs, sc.cams)
+            t.add(f"view {m} occluded m={m}", M[:-3, :], 1)
+            lines = {i: sc.lines_through_point(i) for i in range(2, m + 1)}
+            Dp = {i: (hat(xs[i]) if i != 2 else sp.Matrix.vstack(*[l.T for l in lines[2]])) for i in range(2, m + 1)}
+            from theory.matrices import multiple_view_matrix
+            t.add(f"point of view 2 replaced by two lines through it m={m}", multiple_view_matrix(xs[1], Dp, sc.cams), 1)
+            other = random_scene(m, 990 + s)
+            bad = dict(xs)
+            bad[m] = other.image(m)
+            t.add(f"view {m} mismatched m={m}", M_p(bad, sc.cams), 2)
+    return t.evidence("holds-generic", "exact and mpmath ranks with rows omitted, a point replaced by lines, and a "
+                      "mismatched view", SEEDS)
+
+
+# ---------------------------------------------------------------- Section 5
+@check("C30", "lines-through-point-counterexample", "exact")
+def c30():
+    sc = random_scene(4, 300, extra_lines_per_view=1)
+    ls = {i: sc.lines_through_point(i)[0] for i in range(2, 5)}
+    P = Pattern.parse("plll")
+    M = pattern_matrix(P, {1: sc.image(1), **ls}, sc.cams)
+    t = RankTable()
+    r, _ = t.add("plll, a different line through p in each view", M, 1)
+    Nl = sp.Matrix.vstack(*[ls[i].T * sc.cams[i].Pi for i in range(2, 5)])
+    rn, _ = t.add("N_l of l_2, l_3, l_4 (2 if one 3-D line)", Nl, 3)
+    ok = not t.disagreements
+    cex = {"R": {i: [[str(e) for e in sc.cams[i].R.row(k)] for k in range(3)] for i in sc.cams},
+           "T": {i: [str(e) for e in sc.cams[i].T] for i in sc.cams}, "x1": [str(e) for e in sc.image(1)],
+           "l": {i: [str(e) for e in ls[i]] for i in ls}}
+    return Evidence("fails" if ok else "open", "exact counterexample: rank M = 1 (case 2) with three lines that are not "
+                    "one 3-D line (they only pass through p, Lemma 4)", "QQ and mpmath dps=50",
+                    {**t.numbers(), "counterexample": cex}, seed=300)
+
+
+@check("C31", "fig8-rank-zero", "exact")
+def c31():
+    t = RankTable()
+    P = Pattern.parse("plllpp")
+    for s in SEEDS:
+        sc = cf.fig8_scene(310 + s)
+        t.add("Fig. 8 configuration", pattern_matrix(P, sc.features(P), sc.cams), 0)
+        for eps in (sp.Rational(1, 10), sp.Rational(1, 10**6)):
+            sc = cf.fig8_scene(310 + s, eps)
+            t.add(f"p lifted off the plane by {eps}", pattern_matrix(P, sc.features(P), sc.cams), 1)
+        sc = random_scene(6, 310 + s)
+        t.add("generic", pattern_matrix(P, sc.features(P), sc.cams), 1)
+    return t.evidence("holds", "exact and mpmath ranks of (55) in the configuration of Fig. 8 and near it", SEEDS)
+
+
+@check("C32", "lp-rank-one-conditions", "exact")
+def c32():
+    t = RankTable()
+    for m in (2, 3, 4, 5):
+        for s in SEEDS:
+            sc = random_scene(m, 320 + s)
+            t.add(f"generic m={m}", M_lp(sc.coimage(1), _points(sc, m), sc.cams), 2)
+            sc, l1 = cf.lp_rank_one(m, 320 + s)
+            t.add(f"paper's conditions + centres on a line parallel to d m={m}", M_lp(l1, _points(sc, m), sc.cams), 1)
+            sc, l1 = cf.lp_rank_one(m, 320 + s, centres_on_a_line=False)
+            t.add(f"paper's conditions only m={m}", M_lp(l1, _points(sc, m), sc.cams), 1 if m == 2 else 2)
+            sc, l1 = cf.lp_rank_one(m, 320 + s, eps=sp.Rational(1, 100))
+            t.add(f"last centre off the plane m={m}", M_lp(l1, _points(sc, m), sc.cams), 2)
+    sc, l1 = cf.lp_rank_one(3, 323, centres_on_a_line=False)
+    cex = {"l1": [str(v) for v in l1], "d": [str(v) for v in sc.X[:3]],
+           "centres": {i: [str(v) for v in cf.centre(c)] for i, c in sc.cams.items()},
+           "R": {i: [[str(e) for e in c.R.row(k)] for k in range(3)] for i, c in sc.cams.items()},
+           "rank M_lp": exact_rank(M_lp(l1, _points(sc, 3), sc.cams))}
+    return t.evidence("refined", "exact and mpmath ranks of M_lp: the paper's conditions with and without the centres on a "
+                      "line parallel to d", SEEDS, {"counterexample to 'if' (m = 3)": cex})
+
+
+@check("C33", "fig10-rank-one", "exact")
+def c33():
+    t = RankTable()
+    P = Pattern.parse("lpppl")
+    for s in SEEDS:
+        sc, l1 = cf.fig10_scene(330 + s)
+        feats = {1: l1, 5: sc.coimage(5), **{i: sc.image(i) for i in (2, 3, 4)}}
+        t.add("Fig. 10 (centres o_2..o_4 on a line through the point at infinity)", pattern_matrix(P, feats, sc.cams), 1)
+        sc, l1 = cf.lp_rank_one(4, 330 + s, centres_on_a_line=False)
+        sc.cams[5] = cf.camera_at(sp.Matrix([20, 1, 2]), random.Random(s))
+        feats = {1: l1, 5: sc.coimage(5), **{i: sc.image(i) for i in (2, 3, 4)}}
+        t.add("paper's conditions only", pattern_matrix(P, feats, sc.cams))
+    return t.evidence("holds", "exact and mpmath rank of (59) in a Fig. 10 configuration", SEEDS)
+
+
+# ---------------------------------------------------------------- Section 6
+def corner_points(seed: int, n: int, lines_per_corner: int):
+    """``n`` random finite points with depth ``Z != 0`` in view 1, each with ``lines_per_corner`` random 3-D lines
+    through it (given by a second point): the corners and edges of (60)-(62)."""
+    rng = random.Random(seed)
+    out = []
+    while len(out) < n:
+        X = sp.Matrix([rng.randint(-9, 9), rng.randint(-9, 9), rng.randint(1, 12), 1])
+        out.append((X, [sp.Matrix([rng.randint(-9, 9) for _ in range(3)] + [1]) for _ in range(lines_per_corner)]))
+    return out
+
+
+def corner_rows(cam, corners):
+    """``(lambda_1^j, x_1^j, x_i^j, [l_i^{kj}])`` for :func:`theory.matrices.P_i`, with ``x_1`` normalised
+    (``lambda_1 = Z``) and ``x_i = Pi_i X``, ``l_i = x_i x (Pi_i V)``."""
+    rows = []
+    for X, Vs in corners:
+        xi = cam.Pi * X
+        rows.append((X[2], X[:3, :] / X[2], xi, [hat(xi) * (cam.Pi * V) for V in Vs]))
+    return rows
+
+
+@check("C34", "corner-kernel", "exact")
+def c34():
+    ok, num = True, True
+    t = RankTable()
+    for m in (2, 3, 4):
+        for s in SEEDS:
+            cams = random_cameras(m, random.Random(340 + s))
+            ((X, Vs),) = corner_points(340 + s, 1, 3)
+            sc = cf.Scene(cams, X, Vs[0])
+            xs = {1: X[:3, :] / X[2], **{i: sc.image(i) for i in range(2, m + 1)}}
+            lines = {i: [hat(sc.image(i)) * sc.image(i, V) for V in Vs] for i in range(2, m + 1)}
+            M = M_corner(xs, lines, cams)
+            ok &= M * sp.Matrix([X[2], 1]) == sp.zeros(M.rows, 1)
+            t.add(f"M^j m={m}", M, 1)
+            v = null_vector(M)
+            num &= abs(v[0] / v[1] - mpmath.mpf(int(X[2]))) < mpmath.mpf(10) ** -40
+    return t.evidence("holds", "M^j [lambda_1, 1] = 0 exactly (x_1 normalised so lambda_1 = Z), rank 1, mpmath null "
+                      "vector ratio", SEEDS, {"exact kernel": ok, "mpmath ratio": num}, ok=ok and num)
+
+
+def _least_corners(lines_per_corner: int, point_rows: bool, seed: int = 350, most: int = 14):
+    cam = random_cameras(2, random.Random(seed))[2]
+    corners = corner_points(seed, most, lines_per_corner)
+    for n in range(1, most + 1):
+        if exact_rank(P_i(corner_rows(cam, corners[:n]), point_rows)) == 11:
+            return n
+    return None
+
+
+@check("C35", "least-features-for-rank-11", "exact")
+def c35():
+    found = {"points only": _least_corners(0, True), "one line per corner": _least_corners(1, False),
+             "two lines per corner": _least_corners(2, False), "three lines per corner": _least_corners(3, False),
+             "point and three lines per corner": _least_corners(3, True)}
+    cam = random_cameras(2, random.Random(351))[2]
+    P8 = P_i(corner_rows(cam, corner_points(351, 8, 3)))
+    r8, d = exact_rank(P8), numerical_rank(P8, DPS)
+    matches_paper = found["points only"] == 7 and found["one line per corner"] == 12
+    return Evidence("holds" if matches_paper and r8 == 11 else ("refined" if r8 == 11 else "fails"),
+                    "exact rank of P_i (62) for growing numbers of generic corners (exact random scenes, seed 350); "
+                    "exact and mpmath rank of the paper's 8-corner P_i (seed 351)", "QQ and mpmath dps=50",
+                    {"least corners for rank 11": found, "8 corners with 3 edges: exact / mpmath rank": [r8, d.rank],
+                     "gap": d.gap}, seed=(350, 351))
+
+
+@check("C36", "projection-recovers-motion", "numeric")
+def c36():
+    worst_R, worst_T, exact_ok = 0, 0, True
+    for s in SEEDS:
+        cam = random_cameras(2, random.Random(360 + s))[2]
+        P = P_i(corner_rows(cam, corner_points(3600 + s, 8, 3)))
+        ns = P.nullspace()
+        exact_ok &= len(ns) == 1
+        if len(ns) != 1:
+            continue
+        v = ns[0]
+        Rt, Tt = sp.Matrix(3, 3, list(v[:9])), v[9:, :]
+        with mpmath.workdps(DPS):
+            U, S, V = mpmath.svd_r(to_mp(Rt))
+            UV = U * V
+            sgn = mpmath.sign(mpmath.det(UV))
+            R = sgn * UV
+            T = sgn / mpmath.cbrt(S[0] * S[1] * S[2]) * to_mp(Tt)
+            worst_R = max(worst_R, float(mpmath.mnorm(R - to_mp(cam.R), 1)))
+            worst_T = max(worst_T, float(mpmath.mnorm(T - to_mp(cam.T), 1)))
+    return Evidence(verdict_of(exact_ok and worst_R < 1e-40 and worst_T < 1e-40), "exact null space of P_i (8 corners, "
+                    "3 edges each), then (63)-(64) at dps 50", "QQ and mpmath dps=50",
+                    {"null space dimension 1": exact_ok, "max |R - R_true|": worst_R, "max |T - T_true|": worst_T},
+                    seed=SEEDS)
+
+
+@check("C36", "projection-exact", "exact")
+def c36_exact():
+    """For noise-free data the null vector is ``c [vec R; T]``; then ``R~ R~^T = c^2 I``, ``det R~ = c^3`` and
+    (63)-(64) reduce to ``R = R~ / c``, ``T = T~ / c`` with ``c = cbrt(det R~)`` (sign included): checked over QQ."""
+    ok, cs = True, []
+    for s in SEEDS:
+        cam = random_cameras(2, random.Random(360 + s))[2]
+        (v,) = P_i(corner_rows(cam, corner_points(3600 + s, 8, 3))).nullspace()
+        Rt, Tt = sp.Matrix(3, 3, list(v[:9])), v[9:, :]
+        c = sp.nsimplify(sp.real_root(Rt.det(), 3))
+        cs.append(str(c))
+        ok &= c.is_rational and Rt * Rt.T == c ** 2 * sp.eye(3) and Rt / c == cam.R and Tt / c == cam.T
+    return Evidence(verdict_of(ok), "exact null space of P_i and the exact form of (63)-(64)", "QQ",
+                    {"scales c": cs, "recovered exactly": ok}, seed=SEEDS)
