@@ -108,6 +108,29 @@ def cmd_tables(args) -> int:
     return 0
 
 
+def cmd_check(args) -> int:
+    import json as _json
+
+    from numeric.user_check import SceneError, analyse, parse_scene, render
+    path = Path(args.scene)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UsageError(f"{args.scene}: no such file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise UsageError(f"{args.scene}: cannot read ({e.__class__.__name__})") from None
+    if args.dps < 15 or args.dps > 1000:
+        raise UsageError(f"--dps must be between 15 and 1000 (got {args.dps})")
+    if args.tol is not None and not 0 < args.tol < 1:
+        raise UsageError(f"--tol is a relative tolerance in (0, 1) (got {args.tol})")
+    try:
+        res = analyse(parse_scene(text, path.name), args.dps, args.tol)
+    except SceneError as e:
+        raise UsageError(str(e)) from None
+    sys.stdout.write(_json.dumps(res, indent=1) + "\n" if args.json else render(res, path.name))
+    return 0 if res["consistent"] else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="mvrank", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"mvrank {_version()}")
@@ -119,6 +142,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--out", default="mvrank-out/tables", help="output directory, or - for standard output")
     t.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     t.set_defaults(func=cmd_tables)
+    c = sub.add_parser("check", help="is a set of mixed features consistent? which degeneracy explains a rank drop?")
+    c.add_argument("scene", help="scene JSON (format in the README; examples in examples/)")
+    c.add_argument("--dps", type=int, default=50, help="mpmath digits for the SVD (default 50)")
+    c.add_argument("--tol", type=float, help="relative singular-value tolerance for measured (noisy) data")
+    c.add_argument("--json", action="store_true", help="machine-readable output")
+    c.set_defaults(func=cmd_check)
     return p
 
 
