@@ -131,6 +131,72 @@ def cmd_check(args) -> int:
     return 0 if res["consistent"] else 1
 
 
+def cmd_precision(args) -> int:
+    import json as _json
+
+    from numeric import precision as prec
+    from .output import write_atomically
+    if not 1 <= args.max_k <= 300:
+        raise UsageError(f"--max-k must be between 1 and 300 (got {args.max_k})")
+    doc = prec.study(args.max_k, _progress)
+    out = Path(args.out)
+    write_atomically({out / "precision.md": prec.to_markdown(doc), out / "precision.json": _json.dumps(doc, indent=1) + "\n"})
+    try:
+        prec.plot(doc, out / "precision.png")
+        _progress(f"wrote {out / 'precision.md'}, {out / 'precision.json'}, {out / 'precision.png'}")
+    except ImportError:
+        _progress(f"wrote {out / 'precision.md'}, {out / 'precision.json'} (no plot: pip install matplotlib)")
+    return 0
+
+
+def _ledger_md(rows) -> str:
+    out = ["# The claims ledger", "",
+           "Produced by `mvrank verify`: every check of every claim of `shared/claims.md` was run; `computed` is the "
+           "verdict each check derived from its own numbers (they must all agree with the recorded verdict).", "",
+           "| claim | ref | verdict | checks (kind: computed) | finding |", "|---|---|---|---|---|"]
+    for r in rows:
+        checks = "; ".join(f"{c['name']} ({c['kind']}: {c['computed']})" for c in r["checks"]) or "none"
+        out.append(f"| {r['id']} {r['slug']} | {r['ref']} | **{r['verdict']}** | {checks} | {r['finding']} |")
+    return "\n".join(out) + "\n"
+
+
+def cmd_verify(args) -> int:
+    import json as _json
+
+    from theory.registry import load_all
+    from .output import write_atomically
+    claims = load_all()
+    wanted = set(args.claims or [])
+    unknown = wanted - set(claims)
+    if unknown:
+        raise UsageError(f"unknown claim id(s): {', '.join(sorted(unknown))} (ids are C01..C38)")
+    rows, disagree, t0 = [], [], time.perf_counter()
+    for cid in sorted(claims):
+        if wanted and cid not in wanted:
+            continue
+        c = claims[cid]
+        checks = []
+        for ch in c.checks:
+            if ch.exhaustive and not args.exhaustive:
+                continue
+            ev = ch.run()
+            _progress(f"{ch.id}: {ev.verdict} ({ev.seconds:.1f} s)")
+            checks.append({"name": ch.name, "kind": ch.kind, "computed": ev.verdict, "method": ev.method,
+                           "field": ev.field, "seed": ev.seed, "numbers": ev.numbers})
+            if ev.verdict != c.verdict:
+                disagree.append(ch.id)
+        rows.append({"id": cid, "slug": c.slug, "ref": c.ref, "statement": c.statement, "verdict": c.verdict,
+                     "finding": c.finding, "checks": checks})
+    out = Path(args.out)
+    write_atomically({out / "ledger.md": _ledger_md(rows),
+                      out / "ledger.json": _json.dumps({"claims": rows}, indent=1, default=str) + "\n"})
+    _progress(f"wrote {out / 'ledger.md'}, {out / 'ledger.json'}: {len(rows)} claims in {time.perf_counter() - t0:.1f} s")
+    if disagree:
+        _progress(f"checks disagreeing with the recorded verdict: {', '.join(disagree)}")
+        return 1
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="mvrank", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"mvrank {_version()}")
@@ -148,6 +214,15 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--tol", type=float, help="relative singular-value tolerance for measured (noisy) data")
     c.add_argument("--json", action="store_true", help="machine-readable output")
     c.set_defaults(func=cmd_check)
+    pr = sub.add_parser("precision", help="the precision study: float64 vs mpmath 30/50/100 digits near degeneracies")
+    pr.add_argument("--out", default="mvrank-out/precision", help="output directory (default mvrank-out/precision)")
+    pr.add_argument("--max-k", type=int, default=110, help="eps runs over 10^-1 .. 10^-max_k (default 110)")
+    pr.set_defaults(func=cmd_precision)
+    v = sub.add_parser("verify", help="run every claim's checks and write the ledger")
+    v.add_argument("claims", nargs="*", help="claim ids (default: all)")
+    v.add_argument("--out", default="mvrank-out/ledger", help="output directory (default mvrank-out/ledger)")
+    v.add_argument("--exhaustive", action="store_true", help="also run the exhaustive checks")
+    v.set_defaults(func=cmd_verify)
     return p
 
 

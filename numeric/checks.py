@@ -23,10 +23,11 @@ from theory.scenes import coplanar_points, random_cameras, random_scene
 from theory.symbols import hat, point_image
 
 from . import configurations as cf
-from .crosscheck import DPS, RankTable
+from .crosscheck import DPS, RankTable, register_both, table
 from .ranks import null_vector, numerical_rank, to_mp
 
 SEEDS = (3, 4, 5)
+OTHER_SEEDS = (61, 62, 63)  # the mpmath-only cross-checks run on these
 
 
 def _points(sc, m):
@@ -99,9 +100,8 @@ def _c04_cases():
     return cases
 
 
-@check("C04", "rank-relation", "exact")
-def c04():
-    t, bad = RankTable(), []
+def c04(seeds):
+    t, bad = table(), []
     for label, sc, m in _c04_cases():
         xs = _points(sc, m)
         rm, _ = t.add(label + " M_p", M_p(xs, sc.cams))
@@ -109,7 +109,10 @@ def c04():
         if not (rm == rn - (m + 2) and 0 <= rm <= 1):
             bad.append((label, rm, rn))
     return t.evidence("holds", "exact and mpmath ranks of M_p and N_p on random, baseline, collinear-centre and "
-                      "infinite points", SEEDS, {"violations": bad}, ok=not bad)
+                      "infinite points", seeds, {"violations": bad}, ok=not bad)
+
+
+register_both("C04", "rank-relation", c04, SEEDS, OTHER_SEEDS)
 
 
 @check("C05", "kernel-finite-and-infinite", "exact")
@@ -196,10 +199,9 @@ def c07_numeric():
                      "gaps": [d19.gap, dnp.gap, dun.gap]}, seed=(701, 707))
 
 
-@check("C10", "rank-zero-iff-centre-line", "exact")
-def c10():
-    t = RankTable()
-    for s in SEEDS:
+def c10(seeds):
+    t = table()
+    for s in seeds:
         for m in (2, 3, 4):
             t.add(f"collinear centres, point on line m={m}", M_p(_points(cf.collinear_centres(m, s), m),
                                                                   cf.collinear_centres(m, s).cams), 0)
@@ -215,6 +217,9 @@ def c10():
             t.add(f"point on baseline o1o2 only, m={m}", M_p(_points(sc, m), sc.cams), 1)
     return t.evidence("holds", "exact and mpmath ranks of M_p: point on the centre line, off it, on one baseline only",
                       SEEDS)
+
+
+register_both("C10", "rank-zero-iff-centre-line", c10, SEEDS, OTHER_SEEDS)
 
 
 # ---------------------------------------------------------------- Section 3.2: lines
@@ -283,11 +288,10 @@ def c14_numeric():
                     "mpmath dps=50", {"minors": n, "max relative change": float(worst)}, seed=140)
 
 
-@check("C15", "lines-through-epipoles", "exact")
-def c15():
-    t, vanish = RankTable(), True
+def c15(seeds):
+    t, vanish = table(), True
     for m in (3, 4):
-        for s in SEEDS:
+        for s in seeds:
             cams, ls = cf.lines_orthogonal_to_translation(m, 150 + s)
             M = M_l(ls, cams)
             for i in range(M.rows):
@@ -296,7 +300,10 @@ def c15():
                     vanish &= tri26 == sp.zeros(1, 3)
             t.add(f"l_i^T T_i = 0, m={m}", M, 2)
     return t.evidence("holds", "lines with l_i^T T_i = 0: every (26) vanishes yet rank M_l = 2 (exact and mpmath)",
-                      tuple(150 + s for s in SEEDS), {"(26) all zero": vanish}, ok=vanish)
+                      tuple(150 + s for s in seeds), {"(26) all zero": vanish}, ok=vanish)
+
+
+register_both("C15", "lines-through-epipoles", c15, SEEDS, OTHER_SEEDS)
 
 
 def centres_and_line_coplanar(sc) -> bool:
@@ -305,12 +312,11 @@ def centres_and_line_coplanar(sc) -> bool:
     return exact_rank(sp.Matrix.hstack(*pts)) <= 3
 
 
-@check("C16", "rank-zero-iff-coplanar", "exact")
-def c16():
-    t = RankTable()
+def c16(seeds):
+    t = table()
     kinds = {True: 0, False: 0}
     for m in (2, 3, 4, 5):
-        for s in SEEDS:
+        for s in seeds:
             for label, sc in (("centres and L coplanar", cf.coplanar_centres_line(m, s)),
                               ("centres coplanar, L lifted", cf.coplanar_centres_line(m, s, False)),
                               ("generic", random_scene(m, 160 + s))):
@@ -318,9 +324,12 @@ def c16():
                 kinds[cop] += 1
                 t.add(f"{label} m={m} (coplanar: {cop})", M_l(_lines(sc, m), sc.cams), 0 if cop else 1)
     return t.evidence("holds", "exact and mpmath ranks of M_l against coplanarity of o_1..o_m and L decided "
-                      "geometrically (rank of the homogeneous points)", SEEDS,
+                      "geometrically (rank of the homogeneous points)", seeds,
                       {"coplanar cases": kinds[True], "non-coplanar cases": kinds[False]},
                       ok=kinds[True] > 0 and kinds[False] > 0)
+
+
+register_both("C16", "rank-zero-iff-coplanar", c16, SEEDS, OTHER_SEEDS)
 
 
 # ---------------------------------------------------------------- Section 3.3: incidence
@@ -340,24 +349,25 @@ def c17_numeric():
                       {"violations": bad}, ok=not bad)
 
 
-@check("C20", "distinct-lines-through-point", "exact")
-def c20_ranks():
-    t = RankTable()
+def c20_ranks(seeds):
+    t = table()
     for m in (3, 4, 5):
-        for s in SEEDS:
+        for s in seeds:
             sc = random_scene(m, 200 + s, extra_lines_per_view=1)
             ls = {i: sc.lines_through_point(i)[0] for i in range(2, m + 1)}
             t.add(f"one line per view, all different, m={m}", M_pl(sc.image(1), ls, sc.cams), 1)
             t.add(f"lines not through the point m={m}", M_pl(sc.image(1), {i: sc.coimage(i, sp.Matrix([1, 2, 3, 1])) + sp.Matrix([0, 0, 1])
                                                                         for i in range(2, m + 1)}, sc.cams), 2)
-    return t.evidence("holds", "rank M_pl with a different 3-D line through p in every view (exact, mpmath)", SEEDS)
+    return t.evidence("holds", "rank M_pl with a different 3-D line through p in every view (exact, mpmath)", seeds)
 
 
-@check("C21", "plane-rows-keep-bounds", "exact")
-def c21():
-    t, notes = RankTable(), []
+register_both("C20", "distinct-lines-through-point", c20_ranks, SEEDS, OTHER_SEEDS)
+
+
+def c21(seeds):
+    t, notes = table(), []
     for m in (2, 3, 4):
-        for s in SEEDS:
+        for s in seeds:
             sc = random_scene(m, 210 + s, plane=True)
             xs, ls = _points(sc, m), _lines(sc, m)
             t.add(f"M_p+plane m={m}", M_p(xs, sc.cams, sc.plane), 1)
@@ -370,9 +380,12 @@ def c21():
             e, _ = t.add(f"collinear centres+point on line, with plane m={m}", M_p(_points(cc, m), cc.cams, cc.plane))
             notes.append((m, r0, e))
     resolved = all(r0 == 0 and e == 1 for _, r0, e in notes)
-    return t.evidence("holds", "exact and mpmath ranks with the plane rows of Cor. 5 on coplanar scenes", SEEDS,
+    return t.evidence("holds", "exact and mpmath ranks with the plane rows of Cor. 5 on coplanar scenes", seeds,
                       {"(m, rank M_p, rank with plane row) on the centre line": notes,
                        "plane row lifts the rank-0 degeneracy": resolved})
+
+
+register_both("C21", "plane-rows-keep-bounds", c21, SEEDS, OTHER_SEEDS)
 
 
 @check("C22", "homography-vanishes", "exact")
@@ -395,11 +408,10 @@ def c22_values():
                     seed=SEEDS)
 
 
-@check("C23", "duality", "exact")
-def c23():
-    t = RankTable()
+def c23(seeds):
+    t = table()
     for m in (3, 4):
-        for s in SEEDS:
+        for s in seeds:
             cams, imgs = coplanar_points(m, 230 + s)
             l = {i: hat(imgs[i][0]) * imgs[i][1] for i in imgs}
             t.add(f"line through two coplanar points m={m}", M_l(l, cams), 1)
@@ -412,15 +424,17 @@ def c23():
             cams, imgs = coplanar_points(m, 230 + s, coplanar=False)
             x5 = {i: virtual_features(imgs[i])[2] for i in imgs}
             t.add(f"'intersection' of two skew lines m={m}", M_p(x5, cams), 2)
-    return t.evidence("holds", "exact and mpmath ranks of the dual virtual features (48)", SEEDS, {
+    return t.evidence("holds", "exact and mpmath ranks of the dual virtual features (48)", seeds, {
         "finding": "points -> line needs no plane; lines -> point needs coplanarity (skew lines give rank 2)"})
 
 
-@check("C24", "coplanarity-and-degree", "exact")
-def c24():
-    t = RankTable()
+register_both("C23", "duality", c23, SEEDS, OTHER_SEEDS)
+
+
+def c24(seeds):
+    t = table()
     for m in (2, 3, 4):
-        for s in SEEDS:
+        for s in seeds:
             cams, imgs = coplanar_points(m, 240 + s)
             t.add(f"coplanar m={m}", M_tilde_pl(imgs, cams), 1)
             cams, imgs = coplanar_points(m, 240 + s, coplanar=False)
@@ -436,7 +450,10 @@ def c24():
     verdict = "fails" if not iff else ("holds" if quadratic else "refined")
     return Evidence(verdict, "exact and mpmath ranks of (49) for coplanar and non-coplanar points; degrees of its minors "
                     "in each point image (symbolic cameras, m = 2, 3)", "QQ and mpmath dps=50",
-                    {**t.numbers(), "degrees in a single image x_i^j": sorted(degrees)}, seed=SEEDS)
+                    {**t.numbers(), "degrees in a single image x_i^j": sorted(degrees)}, seed=seeds)
+
+
+register_both("C24", "coplanarity-and-degree", c24, SEEDS, OTHER_SEEDS)
 
 
 # ---------------------------------------------------------------- Section 4: Theorem 1
@@ -471,9 +488,8 @@ def c27_numeric():
     return _theorem1_numeric(True)
 
 
-@check("C28", "infinity-and-folding", "exact")
-def c28():
-    t = RankTable()
+def c28(seeds):
+    t = table()
     for m in (3, 4):
         for P in all_patterns(m):
             sc = random_scene(m, 280 + m)
@@ -501,11 +517,13 @@ def c28():
                                "sheet does not (rank 1 -> 2): only incidences that the map keeps are kept"}, seed=(281, 283, 284))
 
 
-@check("C29", "occlusion-and-mismatch", "exact")
-def c29():
-    t = RankTable()
+register_both("C28", "infinity-and-folding", c28, SEEDS, OTHER_SEEDS)
+
+
+def c29(seeds):
+    t = table()
     for m in (3, 4, 5):
-        for s in SEEDS:
+        for s in seeds:
             sc = random_scene(m, 290 + s, extra_lines_per_view=2)
             xs = _points(sc, m)
             M = M_p(xs, sc.cams)
@@ -519,7 +537,10 @@ def c29():
             bad[m] = other.image(m)
             t.add(f"view {m} mismatched m={m}", M_p(bad, sc.cams), 2)
     return t.evidence("holds-generic", "exact and mpmath ranks with rows omitted, a point replaced by lines, and a "
-                      "mismatched view", SEEDS)
+                      "mismatched view", seeds)
+
+
+register_both("C29", "occlusion-and-mismatch", c29, SEEDS, OTHER_SEEDS)
 
 
 # ---------------------------------------------------------------- Section 5
@@ -542,11 +563,10 @@ def c30():
                     {**t.numbers(), "counterexample": cex}, seed=300)
 
 
-@check("C31", "fig8-rank-zero", "exact")
-def c31():
-    t = RankTable()
+def c31(seeds):
+    t = table()
     P = Pattern.parse("plllpp")
-    for s in SEEDS:
+    for s in seeds:
         sc = cf.fig8_scene(310 + s)
         t.add("Fig. 8 configuration", pattern_matrix(P, sc.features(P), sc.cams), 0)
         for eps in (sp.Rational(1, 10), sp.Rational(1, 10**6)):
@@ -554,14 +574,16 @@ def c31():
             t.add(f"p lifted off the plane by {eps}", pattern_matrix(P, sc.features(P), sc.cams), 1)
         sc = random_scene(6, 310 + s)
         t.add("generic", pattern_matrix(P, sc.features(P), sc.cams), 1)
-    return t.evidence("holds", "exact and mpmath ranks of (55) in the configuration of Fig. 8 and near it", SEEDS)
+    return t.evidence("holds", "exact and mpmath ranks of (55) in the configuration of Fig. 8 and near it", seeds)
 
 
-@check("C32", "lp-rank-one-conditions", "exact")
-def c32():
-    t = RankTable()
+register_both("C31", "fig8-rank-zero", c31, SEEDS, OTHER_SEEDS)
+
+
+def c32(seeds):
+    t = table()
     for m in (2, 3, 4, 5):
-        for s in SEEDS:
+        for s in seeds:
             sc = random_scene(m, 320 + s)
             t.add(f"generic m={m}", M_lp(sc.coimage(1), _points(sc, m), sc.cams), 2)
             sc, l1 = cf.lp_rank_one(m, 320 + s)
@@ -576,14 +598,16 @@ def c32():
            "R": {i: [[str(e) for e in c.R.row(k)] for k in range(3)] for i, c in sc.cams.items()},
            "rank M_lp": exact_rank(M_lp(l1, _points(sc, 3), sc.cams))}
     return t.evidence("refined", "exact and mpmath ranks of M_lp: the paper's conditions with and without the centres on a "
-                      "line parallel to d", SEEDS, {"counterexample to 'if' (m = 3)": cex})
+                      "line parallel to d", seeds, {"counterexample to 'if' (m = 3)": cex})
 
 
-@check("C33", "fig10-rank-one", "exact")
-def c33():
-    t = RankTable()
+register_both("C32", "lp-rank-one-conditions", c32, SEEDS, OTHER_SEEDS)
+
+
+def c33(seeds):
+    t = table()
     P = Pattern.parse("lpppl")
-    for s in SEEDS:
+    for s in seeds:
         sc, l1 = cf.fig10_scene(330 + s)
         feats = {1: l1, 5: sc.coimage(5), **{i: sc.image(i) for i in (2, 3, 4)}}
         t.add("Fig. 10 (centres o_2..o_4 on a line through the point at infinity)", pattern_matrix(P, feats, sc.cams), 1)
@@ -591,7 +615,10 @@ def c33():
         sc.cams[5] = cf.camera_at(sp.Matrix([20, 1, 2]), random.Random(s))
         feats = {1: l1, 5: sc.coimage(5), **{i: sc.image(i) for i in (2, 3, 4)}}
         t.add("paper's conditions only", pattern_matrix(P, feats, sc.cams))
-    return t.evidence("holds", "exact and mpmath rank of (59) in a Fig. 10 configuration", SEEDS)
+    return t.evidence("holds", "exact and mpmath rank of (59) in a Fig. 10 configuration", seeds)
+
+
+register_both("C33", "fig10-rank-one", c33, SEEDS, OTHER_SEEDS)
 
 
 # ---------------------------------------------------------------- Section 6
@@ -616,12 +643,11 @@ def corner_rows(cam, corners):
     return rows
 
 
-@check("C34", "corner-kernel", "exact")
-def c34():
+def c34(seeds):
     ok, num = True, True
-    t = RankTable()
+    t = table()
     for m in (2, 3, 4):
-        for s in SEEDS:
+        for s in seeds:
             cams = random_cameras(m, random.Random(340 + s))
             ((X, Vs),) = corner_points(340 + s, 1, 3)
             sc = cf.Scene(cams, X, Vs[0])
@@ -633,7 +659,10 @@ def c34():
             v = null_vector(M)
             num &= abs(v[0] / v[1] - mpmath.mpf(int(X[2]))) < mpmath.mpf(10) ** -40
     return t.evidence("holds", "M^j [lambda_1, 1] = 0 exactly (x_1 normalised so lambda_1 = Z), rank 1, mpmath null "
-                      "vector ratio", SEEDS, {"exact kernel": ok, "mpmath ratio": num}, ok=ok and num)
+                      "vector ratio", seeds, {"exact kernel": ok, "mpmath ratio": num}, ok=ok and num)
+
+
+register_both("C34", "corner-kernel", c34, SEEDS, OTHER_SEEDS)
 
 
 def _least_corners(lines_per_corner: int, point_rows: bool, seed: int = 350, most: int = 14):
@@ -701,3 +730,149 @@ def c36_exact():
         ok &= c.is_rational and Rt * Rt.T == c ** 2 * sp.eye(3) and Rt / c == cam.R and Tt / c == cam.T
     return Evidence(verdict_of(ok), "exact null space of P_i and the exact form of (63)-(64)", "QQ",
                     {"scales c": cs, "recovered exactly": ok}, seed=SEEDS)
+
+
+# ---------------------------------------------------------------- exhaustive versions (python -m pytest --exhaustive)
+@check("C25", "mpmath-and-exact-m7-many-seeds", "numeric", exhaustive=True)
+def c25_exhaustive():
+    t = RankTable()
+    for m in range(2, 8):
+        for P in all_patterns(m, None):
+            for s in range(5):
+                sc = random_scene(m, 9000 + 10 * m + s, plane=P.plane)
+                t.add(f"m={m} {P}", pattern_matrix(P, sc.features(P), sc.cams, sc.plane), P.rank_bound)
+    return t.evidence("holds-generic", "every pattern with and without plane, m = 2..7, 5 seeds each", "9000+")
+
+
+@check("C04", "rank-relation-many-seeds", "exact", exhaustive=True)
+def c04_exhaustive():
+    t, bad = RankTable(), []
+    for m in (2, 3, 4, 5, 6):
+        for s in range(20):
+            for label, sc in (("random", random_scene(m, 5000 + s)), ("baseline", cf.point_on_baseline(m, 5000 + s)),
+                              ("collinear on", cf.collinear_centres(m, 5000 + s)),
+                              ("collinear off", cf.collinear_centres(m, 5000 + s, False))):
+                xs = _points(sc, m)
+                rm, _ = t.add(label, M_p(xs, sc.cams))
+                rn, _ = t.add(label + " N_p", N_p(xs, sc.cams))
+                if rm != rn - (m + 2):
+                    bad.append((label, m, s))
+    return t.evidence("holds", "Lemma 1 on 400 exact scenes, m = 2..6", "5000+", {"violations": bad}, ok=not bad)
+
+
+# ---------------------------------------------------------------- numeric evaluation of the names of minors
+def _evaluate_names(patterns, want, select=lambda pat, c: True, seed=0) -> Evidence:
+    """At random points of all variables (images, R, T, pi), the minor divided by ``monomial * matched``
+    must be one constant: an mpmath (dps 50) cross-check of the exact identities of the classification."""
+    rng = random.Random(seed)
+    worst, n, names = 0, 0, {}
+    for pat in patterns:
+        for c in classified(pat):
+            if not select(pat, c):
+                continue
+            names[c.name] = names.get(c.name, 0) + 1
+            if c.matched is None or not want(c.name):
+                return Evidence("fails", "evaluate minors against their classical names", "mpmath dps=50",
+                                {"unmatched": [pat, c.minor.rows, c.minor.cols, c.name]}, seed=seed)
+            worst = max(worst, _eval_ratio(c.minor.poly, c.monomial * c.matched, list(c.minor.poly.ring.symbols), rng, 2))
+            n += 1
+    return Evidence(verdict_of(n > 0 and worst < 1e-40), "minor / (monomial * matched classical polynomial) at 2 random "
+                    "points of all variables, mpmath dps 50", "mpmath dps=50",
+                    {"minors": n, "names": names, "max relative spread": float(worst)}, seed=seed)
+
+
+@check("C18", "evaluate-factorisation", "numeric")
+def c18_numeric():
+    ev = _evaluate_names(["lpp"], lambda n: "trilinear" in n, seed=181)
+    if ev.verdict == "holds":
+        ev.verdict = "refined"  # each degree-5 minor is a monomial times a trilinear: the sharper statement
+    return ev
+
+
+@check("C19", "evaluate-quadrilinears", "numeric")
+def c19_numeric():
+    from theory.checks.minors_checks import block_of
+    return _evaluate_names(["lppp"], lambda n: n.startswith("quadrilinear"),
+                           lambda pat, c: sorted(block_of(pat, r) for r in c.minor.rows) == [2, 3, 4], seed=191)
+
+
+@check("C20", "evaluate-41", "numeric")
+def c20_numeric():
+    return _evaluate_names(["pll", "plll"], lambda n: n == "point-line-line (41)", seed=201)
+
+
+@check("C22", "evaluate-homographies", "numeric")
+def c22_numeric():
+    from theory.checks.minors_checks import block_of
+    return _evaluate_names(["ppp+plane", "lll+plane"], lambda n: n.startswith("homography") or "trilinear" in n,
+                           lambda pat, c: 0 in {block_of(pat, r) for r in c.minor.rows}
+                           and c.name.startswith("homography"), seed=221)
+
+
+@check("C05", "null-vector-other-scenes", "numeric")
+def c05_numeric():
+    worst, inf_last = 0, 0
+    for m in (2, 3, 4):
+        for s in OTHER_SEEDS:
+            sc = random_scene(m, 50 * m + s)
+            xs = _points(sc, m)
+            xs[1] = sc.X[:3, :] / sc.X[2]
+            v = null_vector(M_p(xs, sc.cams))
+            worst = max(worst, float(abs(v[0] / v[1] - mpmath.mpf(int(sc.X[2].p)) / int(sc.X[2].q))))
+            sc.X = sp.Matrix(list(sc.X[:3]) + [0])
+            xi = _points(sc, m)
+            xi[1] = sc.X[:3, :] / sc.X[2]
+            w = null_vector(M_p(xi, sc.cams))
+            inf_last = max(inf_last, float(abs(w[1] / w[0])))
+    ok = worst < 1e-40 and inf_last < 1e-40
+    return Evidence("refined" if ok else "fails", "mpmath null vector of M_p on other scenes: ratio = lambda_1 for finite "
+                    "points; second entry 0 for points at infinity", "mpmath dps=50",
+                    {"max |v0/v1 - lambda_1|": worst, "max |w1/w0| at infinity": inf_last}, seed=OTHER_SEEDS)
+
+
+@check("C12", "direction-and-distance-mpmath", "numeric")
+def c12_numeric():
+    worst = 0
+    with mpmath.workdps(DPS):
+        for m in (3, 4):
+            for s in OTHER_SEEDS:
+                sc = random_scene(m, 1200 + s, calibrated=False)
+                d = sc.V[:3, :] - sc.X[:3, :]
+                ls = _lines(sc, m)
+                M = to_mp(M_l(ls, sc.cams))
+                n1 = mpmath.sqrt(sum(mpmath.mpf(int(v)) ** 2 for v in ls[1]))  # |l_1| = 1 rescales hat(l_1) only
+                X, D = to_mp(sc.X[:3, :]), to_mp(d)
+                dist = mpmath.norm(mpmath.matrix([X[1] * D[2] - X[2] * D[1], X[2] * D[0] - X[0] * D[2],
+                                                  X[0] * D[1] - X[1] * D[0]])) / mpmath.norm(D)
+                for r in range(M.rows):
+                    v = mpmath.matrix([M[r, k] / n1 / M[r, 3] for k in range(3)])
+                    cross = [v[1] * D[2] - v[2] * D[1], v[2] * D[0] - v[0] * D[2], v[0] * D[1] - v[1] * D[0]]
+                    worst = max(worst, float(max(abs(x) for x in cross) / mpmath.norm(v)), float(abs(1 / mpmath.norm(v) - dist)))
+    return Evidence(verdict_of(worst < 1e-40), "rows of M_l at dps 50 on other scenes (uncalibrated R_i): v parallel to "
+                    "the direction and 1/|v| = distance", "mpmath dps=50", {"max error": worst}, seed=OTHER_SEEDS)
+
+
+@check("C30", "counterexamples-other-seeds", "numeric")
+def c30_numeric():
+    t = RankTable(exact=False)
+    for s in OTHER_SEEDS:
+        sc = random_scene(4, 3000 + s, extra_lines_per_view=1)
+        ls = {i: sc.lines_through_point(i)[0] for i in range(2, 5)}
+        t.add("plll with different lines through p", pattern_matrix(Pattern.parse("plll"), {1: sc.image(1), **ls}, sc.cams), 1)
+        t.add("their N_l", sp.Matrix.vstack(*[ls[i].T * sc.cams[i].Pi for i in range(2, 5)]), 3)
+    ok = not t.disagreements
+    return Evidence("fails" if ok else "open", "mpmath ranks of more counterexamples (other seeds)", "mpmath dps=50",
+                    t.numbers(), seed=tuple(3000 + s for s in OTHER_SEEDS))
+
+
+@check("C35", "rank-11-mpmath-other-scenes", "numeric")
+def c35_numeric():
+    out = {}
+    for label, lpc, pr, n in (("6 points", 0, True, 6), ("5 points", 0, True, 5), ("11 single lines", 1, False, 11),
+                              ("10 single lines", 1, False, 10), ("6 corners with 2 lines", 2, False, 6)):
+        cam = random_cameras(2, random.Random(3500))[2]
+        P = P_i(corner_rows(cam, corner_points(3501, n, lpc)), pr)
+        out[label] = numerical_rank(P, DPS).rank
+    ok = out == {"6 points": 11, "5 points": 10, "11 single lines": 11, "10 single lines": 10, "6 corners with 2 lines": 11}
+    return Evidence("refined" if ok else "fails", "mpmath rank of P_i on other scenes at the minimal counts and one below",
+                    "mpmath dps=50", {"ranks": out}, seed=(3500, 3501))

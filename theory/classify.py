@@ -53,6 +53,7 @@ class Classified:
     relation: str | None  # equal | proportional | span | None
     reference: str | None  # which classical polynomial family, with its views
     feature_degrees: tuple[int, ...] = ()  # degree of the minor in each feature slot
+    matched: PolyElement | None = None  # the classical polynomial equal to ``reduced`` (relation 'equal')
 
     @property
     def reduced_multilinear(self) -> bool:
@@ -170,7 +171,7 @@ class Classifier:
         if key not in self._sym_cache:
             cams = symbolic_cameras(self.m)
             polys = [self._to_ring(e, self.R) for e in family(key, cams, plane_symbols())]
-            self._sym_cache[key] = {normalize(split_monomial(p)[1]) for p in polys if p}
+            self._sym_cache[key] = {normalize(split_monomial(p)[1]): p for p in polys if p}
         return self._sym_cache[key]
 
     def _specialize(self, p: PolyElement, vals) -> PolyElement:
@@ -207,6 +208,7 @@ class Classifier:
 
     def _relation(self, h: PolyElement, key) -> str | None:
         if normalize(h) in self._symbolic_family(key):
+            self._last_match = self._symbolic_family(key)[normalize(h)]
             return "equal"
         prop = span = True
         for n, (_, vals) in enumerate(self.specs):
@@ -228,9 +230,10 @@ class Classifier:
         has_plane = any(mon[k] for mon in h.monoms() for k in self.plane_idx)
         if all(d <= 1 for d in slot_deg):
             for key in candidate_keys(support, has_plane):
+                self._last_match = None
                 rel = self._relation(h, key)
                 if rel:
                     return Classified(mn, mono, h, deg, family_name(key), rel, reference_of(key),
-                                      multidegree(mn.poly, self.slot_groups))
+                                      multidegree(mn.poly, self.slot_groups), self._last_match)
         name = "multilinear in each feature (unnamed)" if all(d <= 1 for d in slot_deg) else "non-multilinear"
         return Classified(mn, mono, h, deg, name, None, None, multidegree(mn.poly, self.slot_groups))
