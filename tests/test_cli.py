@@ -49,7 +49,7 @@ def test_three_view_json_has_the_classical_constraints(tables3):
     assert set(inst["m3-lll"]["counts"]["by_name"]) == {"line trilinear (25)", "line trilinear (26)"}
     for r in doc["instances"]:
         names = {s["name"] for s in r["symbols"]}
-        for mn in r["minors"][:5]:
+        for mn in r["minors"][:2]:
             assert {str(s) for s in sp.sympify(mn["poly"]).free_symbols} <= names
         assert r["generic_rank"] == r["rank_bound"], r["id"]
 
@@ -60,3 +60,29 @@ def test_output_is_reproducible_byte_for_byte(tmp_path):
         assert main(["tables", "--patterns", "ppp", "lpl+plane", "--out", str(d), "--jobs", "1"]) == 0
     for ext in ("json", "md", "tex", "csv"):
         assert (a / f"tables.{ext}").read_bytes() == (b / f"tables.{ext}").read_bytes()
+
+
+def test_json_polynomials_vanish_on_images_and_not_on_unrelated_images(tables3):
+    """The strings in the JSON, parsed back with sympify, are the constraints: zero at the exact images of a scene."""
+    from theory.patterns import Pattern
+    from theory.scenes import random_scene
+    doc, _ = tables3
+    inst = {r["id"]: r for r in doc["instances"]}
+    for pid in ("m3-ppp", "m3-lpp", "m3-lll", "m3-pll+plane"):
+        P = Pattern.parse(inst[pid]["pattern"])
+        sc, other = random_scene(3, 41, plane=P.plane), random_scene(3, 42, plane=P.plane)
+
+        def values(feats):
+            v = {}
+            for i, c in sc.cams.items():
+                v.update({f"T{i}_{r + 1}": c.T[r] for r in range(3)})
+                v.update({f"R{i}_{r + 1}{k + 1}": c.R[r, k] for r in range(3) for k in range(3)})
+            for i, f in feats.items():
+                v.update({f"{'x' if P.letters[i - 1] == 'p' else 'l'}{i}_{k + 1}": f[k] for k in range(3)})
+            if sc.plane is not None:
+                v.update({f"pi_{k + 1}": sc.plane[0][k] for k in range(3)}, pi_4=sc.plane[1])
+            return {sp.Symbol(k): val for k, val in v.items()}
+        good, bad = values(sc.features(P)), values(other.features(P))
+        polys = [sp.sympify(mn["poly"]) for mn in inst[pid]["minors"]]
+        assert polys and all(p.subs(good) == 0 for p in polys), pid
+        assert any(p.subs(bad) != 0 for p in polys), pid

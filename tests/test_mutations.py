@@ -47,3 +47,21 @@ def test_wrong_rank_bound_is_caught(monkeypatch):
     from theory.patterns import Pattern
     monkeypatch.setattr(Pattern, "rank_bound", property(lambda self: 1))
     assert _run("C25", "generic-rank-exact").verdict == "fails"
+
+
+def test_global_sign_of_hat_is_an_invariance_not_a_bug(monkeypatch):
+    """hat -> -hat multiplies the rows of every D_i^perp = hat(x_i) by -1 (and hat(l_1) = D_1 by -1): no rank changes
+    and every minor changes at most by a sign. So only a non-skew 'hat' (above) can be caught by the ranks."""
+    good_hat = matrices.hat
+    monkeypatch.setattr(matrices, "hat", lambda u: -good_hat(u))
+    assert _run("C25", "generic-rank-exact").verdict == "holds-generic"
+    from theory.matrices import symbolic_instance
+    from theory.patterns import Pattern
+    from theory.minors import minors, normalize, polynomial_ring
+    P = Pattern.parse("lpp")
+    flipped = symbolic_instance(P)
+    monkeypatch.setattr(matrices, "hat", good_hat)
+    M = symbolic_instance(P)
+    Rg = polynomial_ring(M.free_symbols)
+    assert flipped != M
+    assert [normalize(x.poly) for x in minors(flipped, 3, 3, Rg)] == [normalize(x.poly) for x in minors(M, 3, 3, Rg)]
