@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -80,7 +80,6 @@ def cmd_tables(args) -> int:
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         futures = {pool.submit(build_instance, s): s for s in specs}
         done = 0
-        from concurrent.futures import as_completed
         for fut in as_completed(futures):
             s = futures[fut]
             results[s] = fut.result()

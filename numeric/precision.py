@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
-import mpmath
 import sympy as sp
 
 from theory.matrices import M_l, M_lp, M_p, pattern_matrix

@@ -1,5 +1,4 @@
 """Instances of (50) at exact scenes: the rank bounds of Theorem 1 and the minors' vanishing."""
-import random
 
 import pytest
 import sympy as sp

@@ -1,9 +1,8 @@
 """The checks can fail: break the mathematics on purpose and watch the recorded verdicts stop matching."""
-import sympy as sp
 
 import theory.classical as classical
 import theory.matrices as matrices
-from theory.checks import minors_checks, ranks_checks
+from theory.checks import minors_checks
 from theory.registry import CLAIMS, load_all
 
 load_all()

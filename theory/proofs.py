@@ -111,7 +111,7 @@ def lemma1_steps(m: int) -> dict[str, bool]:
 
 def lemma2_steps(m: int) -> dict[str, bool]:
     """C11: ``N_l D_l = N'_l`` (21)-(22); ``D_l D_l^T = diag((l_1^T l_1) I_3, 1)`` so rank ``D_l`` = 4 iff
-    ``l_1 != 0``; and a column operation clears ``l_i^T R_i l_1`` against ``l_1^T l_1``, leaving ``M_l`` (23):
+    ``l_1 != 0``; and a row operation clears ``l_i^T R_i l_1`` against ``l_1^T l_1``, leaving ``M_l`` (23):
     ``rank N_l = 1 + rank M_l`` (24)."""
     cams = symbolic_cameras(m)
     ls = {i: line_coimage(i) for i in range(1, m + 1)}
@@ -128,13 +128,12 @@ def lemma2_steps(m: int) -> dict[str, bool]:
         "N_l D_l = N'_l (22)": is_zero(Nl * Dl - Nl_prime),
         "D_l D_l^T = diag(|l_1|^2 I, 1)": is_zero(Dl * Dl.T - sp.diag(nrm * sp.eye(3), 1)),
     }
-    G = sp.eye(5)
     reduced = Nl_prime.copy()
     for r in range(1, m):
         reduced[r, :] = reduced[r, :] - reduced[r, 3] / nrm * reduced[0, :]
     Ml = M_l(ls, cams)
-    steps["row operation leaves [0, |l_1|^2, 0; M_l]"] = (
-        is_zero(reduced[1:, 3]) and is_zero(reduced[1:, [0, 1, 2, 4]] - Ml) and G.det() == 1)
+    steps["row operation leaves [0, |l_1|^2, 0; M_l]"] = bool(
+        is_zero(reduced[1:, 3]) and is_zero(reduced[1:, [0, 1, 2, 4]] - Ml))
     return steps
 
 

@@ -11,12 +11,10 @@ import time
 from collections import Counter
 from dataclasses import dataclass
 
-import sympy as sp
 
-from . import __name__ as _pkg  # noqa: F401
 from .classify import SPECIALIZATION_SEEDS, Classifier, pattern_slots
 from .matrices import M_corner, M_tilde_pl, pattern_matrix, symbolic_instance
-from .minors import minors, polynomial_ring, symbol_sort_key
+from .minors import minors, polynomial_ring
 from .patterns import Pattern, all_patterns
 from .ranks import exact_rank
 from .scenes import coplanar_points, random_scene

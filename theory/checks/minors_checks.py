@@ -9,7 +9,7 @@ import sympy as sp
 from .. import claims  # noqa: F401
 from ..classify import Classified, Classifier
 from ..matrices import M_p, N_p, symbolic_instance
-from ..minors import minors, polynomial_ring, symbol_sort_key
+from ..minors import minors, polynomial_ring
 from ..patterns import Pattern
 from ..registry import Evidence, check, verdict_of
 from ..scenes import random_cameras
