@@ -876,3 +876,74 @@ def c35_numeric():
     ok = out == {"6 points": 11, "5 points": 10, "11 single lines": 11, "10 single lines": 10, "6 corners with 2 lines": 11}
     return Evidence("refined" if ok else "fails", "mpmath rank of P_i on other scenes at the minimal counts and one below",
                     "mpmath dps=50", {"ranks": out}, seed=(3500, 3501))
+
+
+# ---------------------------------------------------------------- C09: which view carries the exception
+def _c09_case(seed: int):
+    """p on the baseline o_1 o_3 (block 3 of M_p vanishes); x_2 a random point, not p's image."""
+    sc = cf.point_on_baseline(3, seed, view=3)
+    xs = _points(sc, 3)
+    rng = random.Random(seed)
+    xs[2] = sp.Matrix([rng.randint(-9, 9) for _ in range(3)])
+    M = M_p(xs, sc.cams)
+    tri = [M[r, 0] * M[s, 1] - M[r, 1] * M[s, 0] for r in range(3) for s in range(3, 6)]
+    bil = classical.bilinear(xs[1], xs[2], sp.eye(3).row_join(sp.zeros(3, 1)), sc.cams[2].Pi)[0]
+    own = cf.point_on_baseline(3, seed, view=2)
+    M_own = M_p(_points(own, 3), own.cams)
+    own_bil = [M_own[r, 0] * M_own[s, 1] - M_own[r, 1] * M_own[s, 0] for r in range(3) for s in range(r + 1, 3)]
+    return sc, xs, tri, bil, own_bil
+
+
+@check("C09", "exception-is-the-other-view", "exact")
+def c09():
+    rows = []
+    for s in SEEDS:
+        sc, xs, tri, bil, own_bil = _c09_case(900 + s)
+        rows.append({"seed": 900 + s, "trilinears (19), views 2,3": "all zero" if all(t == 0 for t in tri) else "not zero",
+                     "bilinear (18), views 1,2": str(bil), "block 2 zero => bilinear (1,2) trivially zero":
+                     all(b == 0 for b in own_bil)})
+    counter = all(r["trilinears (19), views 2,3"] == "all zero" and r["bilinear (18), views 1,2"] != "0" for r in rows)
+    vacuous = all(r["block 2 zero => bilinear (1,2) trivially zero"] for r in rows)
+    sc, xs, *_ = _c09_case(903)
+    return Evidence("refined" if counter and vacuous else "fails",
+                    "exact: p on the baseline o_1 o_3 with an unrelated x_2: all 9 trilinears of views (1,2,3) vanish while the "
+                    "bilinear (1,2) does not; and p on o_1 o_2 makes the bilinear (1,2) vanish trivially", "QQ",
+                    {"cases": rows, "counterexample (seed 903)": {"x": {i: [str(v) for v in xs[i]] for i in xs},
+                     "R": {i: [[str(e) for e in c.R.row(k)] for k in range(3)] for i, c in sc.cams.items()},
+                     "T": {i: [str(e) for e in c.T] for i, c in sc.cams.items()}}}, seed=tuple(900 + s for s in SEEDS))
+
+
+@check("C09", "exception-mpmath-other-seeds", "numeric")
+def c09_numeric():
+    worst_tri, least_bil = 0.0, float("inf")
+    for s in OTHER_SEEDS:
+        sc, xs, tri, bil, _ = _c09_case(960 + s)
+        with mpmath.workdps(DPS):
+            scale = float(mpmath.mnorm(to_mp(M_p(xs, sc.cams)), 1)) ** 2
+            worst_tri = max(worst_tri, max(float(abs(to_mp(sp.Matrix([t]))[0])) for t in tri) / scale)
+            least_bil = min(least_bil, float(abs(to_mp(sp.Matrix([bil]))[0])) / scale)
+    ok = worst_tri < 1e-40 and least_bil > 1e-6
+    return Evidence("refined" if ok else "fails", "the same configuration on other seeds, values at dps 50 relative to "
+                    "|M_p|^2", "mpmath dps=50", {"max |trilinear|": worst_tri, "min |bilinear|": least_bil},
+                    seed=tuple(960 + s for s in OTHER_SEEDS))
+
+
+@check("C13", "ideal-piece-mpmath-other-cameras", "numeric")
+def c13_numeric():
+    """dim of the true (1,1,1,1) piece for four views of a line from the mpmath rank (dps 50) of the evaluation
+    matrix of its 81 monomials at 130 line images, at cameras and samples the exact check did not use."""
+    from theory.checks.minors_checks import line_image_samples
+    from theory.ideals import monomials
+    from theory.minors import image_groups
+    from theory.symbols import line_coimage
+    rng = random.Random(1313)
+    cams = random_cameras(4, rng)
+    R, _ = polynomial_ring([s for i in range(1, 5) for s in line_coimage(i)], sp.QQ)
+    monos = monomials(image_groups(R, 4), (1, 1, 1, 1), R.ngens)
+    pts = line_image_samples(cams, rng, 130)
+    E = sp.Matrix([[sp.prod([pt[k] ** e for k, e in enumerate(mon) if e]) for mon in monos] for pt in pts])
+    d = numerical_rank(E, DPS)
+    dim = len(monos) - d.rank
+    return Evidence("refined" if dim == 30 else "fails", "81 - mpmath rank of the 130 x 81 evaluation matrix; 30 is what "
+                    "the three-view constraints span and 24 what the minors of M_l span (exact check)", "mpmath dps=50",
+                    {"dim (1,1,1,1) piece": dim, "gap": d.gap}, seed=1313)
