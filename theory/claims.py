@@ -27,7 +27,15 @@ claim("C07", "eq19-trilinear", "(19)", "cross-block 2x2 minors are the 9 entries
       "the cross-block minors are the 9 entries of (19) and equal the H&Z point-point-point relations exactly; "
       "but they span only 8 dimensions (one linear relation), while the 36 maximal minors of N_p on views 1, i, j "
       "span 10: span(19) plus the products x_{c,k} * bilinear(a, b); (19) is a proper subspace")
-claim("C08", "cor1-generators", "Cor. 1 (1)", "bilinear and trilinear constraints generate the ideal of a point's images", "open", NOT_YET)
+claim("C08", "cor1-generators", "Cor. 1 (1)", "bilinear and trilinear constraints generate the ideal of a point's images", "refined",
+      "exact multigraded pieces at rational cameras: the bilinears and trilinears of all pairs and triples span the true "
+      "piece in every degree checked (m = 3: (1,1,0), (0,1,1), (1,1,1), (2,1,1), (1,2,1), (1,1,2); m = 4: (1,1,1,1)), for "
+      "generic and for collinear centres; quadrilinears add nothing in (1,1,1,1) (bilinears alone give 50 of 50). "
+      "Trilinears are needed ideal-theoretically even for generic cameras (bilinears give 9 of 10 in (1,1,1); 7 of 10 "
+      "for collinear centres). But the minors of M_p, which the proof uses, do not generate the ideal: they miss the "
+      "bilinear itself (only x_{i,k} times it: 0 of 1 in (1,1,0)), the constraint of views 2, 3, and give 8 of 10 in "
+      "(1,1,1): the rank condition gives the ideal up to saturation. Footnote 7 ('must contain these as factors') is "
+      "not what ideal membership means. Higher degrees not checked")
 claim("C09", "cor1-tri-implies-bi", "Cor. 1 (2)", "trilinears imply bilinears except for a point on the baseline", "refined",
       "the exception belongs to the other view: the trilinears of views (1, i, j) imply the bilinear (1, i) unless block j "
       "vanishes (p on the baseline o_1 o_j). Exact counterexample: p on o_1 o_3 and an unrelated x_2, all nine (19) "
@@ -102,5 +110,9 @@ claim("C35", "eq62-rank11", "(62)", "P_i has rank 11 with more than 6 points or 
       "the 8-corner P_i has rank 11 (exact and mpmath), but 6 generic points already give rank 11 (the paper says more than 6), 11 lines on 11 distinct corners suffice (not 12), and lines through one corner add at most what its point adds (two lines per corner: 6 corners)")
 claim("C36", "eq63-64", "(63), (64)", "the projection recovers (R_i, T_i) exactly from noise-free P_i", "holds",
       "exact null space of the 8-corner P_i is 1-dimensional; (63)-(64) at dps 50 recover R and T to 5e-51")
-claim("C37", "alg1-exact", "Algorithm 1", "Algorithm 1 recovers motion and structure from noise-free data", "open", NOT_YET)
+claim("C37", "alg1-exact", "Algorithm 1", "Algorithm 1 recovers motion and structure from noise-free data", "holds",
+      "on the four-cube scene of Sec. 7 (32 corners, 3 edges each, 4 views; numeric/cubes.py) and on random scenes, "
+      "float64: |R - R_true| and the scaled |T - T_true| below 1e-12, structure error below 1e-12, points only and "
+      "mixed; it converges in one or two iterations. The paper's rotation error arccos((tr(R R~^T) - 1)/2) is "
+      "ill-conditioned at 0 (about 1e-6 degrees from rounding alone)")
 claim("C38", "sec7-mixed-better", "Sec. 7", "mixed features give lower errors than points only", "open", NOT_YET)
