@@ -196,6 +196,34 @@ def cmd_verify(args) -> int:
     return 0
 
 
+def cmd_simulate(args) -> int:
+    import json as _json
+
+    from numeric import simulation
+    from .output import write_atomically
+    try:
+        levels = tuple(float(v) for v in args.levels.split(","))
+    except ValueError:
+        raise UsageError(f"--levels: expected comma-separated pixel values (got {args.levels!r})") from None
+    if any(v < 0 or v > 50 for v in levels) or not levels:
+        raise UsageError("--levels: pixel noise levels must be between 0 and 50")
+    if not 1 <= args.trials <= 100000:
+        raise UsageError(f"--trials must be between 1 and 100000 (got {args.trials})")
+    doc = simulation.run(levels, args.trials, args.seed, progress=_progress)
+    doc["mixed_lower_error"] = simulation.mixed_better(doc)
+    rows = ["| noise (px) | features | " + " | ".join(next(iter(doc["mean_errors"].values()))["mixed"]) + " |",
+            "|---|---|" + "---|" * len(next(iter(doc["mean_errors"].values()))["mixed"])]
+    for px, row in doc["mean_errors"].items():
+        for lab, errs in row.items():
+            rows.append(f"| {px} | {lab} | " + " | ".join(f"{v:.4g}" for v in errs.values()) + " |")
+    md = (f"# Section 7 experiment\n\nmvrank simulate --trials {args.trials} --levels {args.levels} --seed {args.seed}: "
+          "mean errors (degrees; structure in percent) of Algorithm 1 on the four-cube scene.\n\n" + "\n".join(rows) + "\n")
+    out = Path(args.out)
+    write_atomically({out / "simulation.md": md, out / "simulation.json": _json.dumps(doc, indent=1) + "\n"})
+    _progress(f"wrote {out / 'simulation.md'}, {out / 'simulation.json'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="mvrank", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"mvrank {_version()}")
@@ -222,6 +250,12 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--out", default="mvrank-out/ledger", help="output directory (default mvrank-out/ledger)")
     v.add_argument("--exhaustive", action="store_true", help="also run the exhaustive checks")
     v.set_defaults(func=cmd_verify)
+    sm = sub.add_parser("simulate", help="the Section 7 experiment: Algorithm 1, points only vs mixed, under noise")
+    sm.add_argument("--trials", type=int, default=50, help="trials per noise level (the paper: 1000)")
+    sm.add_argument("--levels", default="0,1,2,3,4,5", help="point noise in pixels; lines get level/5 degrees")
+    sm.add_argument("--seed", type=int, default=7)
+    sm.add_argument("--out", default="mvrank-out/simulation")
+    sm.set_defaults(func=cmd_simulate)
     return p
 
 

@@ -31,3 +31,15 @@ def test_an_edge_through_a_centre_is_refused(monkeypatch):
     monkeypatch.setattr(cubes, "CUBES", ((np.array([0.0, 0.0, 100.0]), 30.0),))
     with pytest.raises(ValueError, match="camera centre"):
         cubes.images()
+
+
+def test_simulation_is_exact_without_noise_and_reproducible(tmp_path):
+    from mvrank.cli import main
+    from numeric.simulation import run
+    d0 = run(levels=(0.0,), trials=1, seed=1)["mean_errors"]["0.0"]
+    assert all(v < 1e-5 for lab in d0 for v in d0[lab].values()), d0  # rotation arccos is ~1e-6 deg at rounding
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d in (a, b):
+        assert main(["simulate", "--trials", "2", "--levels", "2", "--seed", "5", "--out", str(d)]) == 0
+    assert (a / "simulation.json").read_bytes() == (b / "simulation.json").read_bytes()
+    assert main(["simulate", "--levels", "x"]) == 2

@@ -115,4 +115,10 @@ claim("C37", "alg1-exact", "Algorithm 1", "Algorithm 1 recovers motion and struc
       "float64: |R - R_true| and the scaled |T - T_true| below 1e-12, structure error below 1e-12, points only and "
       "mixed; it converges in one or two iterations. The paper's rotation error arccos((tr(R R~^T) - 1)/2) is "
       "ill-conditioned at 0 (about 1e-6 degrees from rounding alone)")
-claim("C38", "sec7-mixed-better", "Sec. 7", "mixed features give lower errors than points only", "open", NOT_YET)
+claim("C38", "sec7-mixed-better", "Sec. 7", "mixed features give lower errors than points only", "open",
+      "not decided: 'mvrank simulate --trials 20 --levels 1,3,5 --seed 38' (numeric/simulation.py, the four-cube scene of "
+      "numeric/cubes.py) gave lower mean rotation and structure errors for mixed features at every level (e.g. 1-2 "
+      "rotation 0.85/0.65, 4.52/3.55, 9.34/6.69 degrees points/mixed), but higher translation errors for motions 1-3 "
+      "and 1-4 at 3 px (24.3/24.5, 22.1/22.8 degrees); 20 trials are too few to decide, and the paper's 1000 trials "
+      "take about 75 minutes here. The cube positions are not given in the paper, and the absolute errors are larger "
+      "than its figures suggest")
