@@ -32,7 +32,7 @@ OTHER_SEEDS = (61, 62, 63)  # the mpmath-only cross-checks run on these
 
 
 def _points(sc, m):
-    return {i: sc.image(i) for i in range(1, m + 1)}
+    return cf.images_of(sc, m)
 
 
 def _lines(sc, m):
@@ -934,7 +934,7 @@ def c13_numeric():
     """dim of the true (1,1,1,1) piece for four views of a line from the mpmath rank (dps 50) of the evaluation
     matrix of its 81 monomials at 130 line images, at cameras and samples the exact check did not use."""
     from theory.checks.minors_checks import line_image_samples
-    from theory.ideals import monomials
+    from theory.ideals import evaluation_matrix, monomials
     from theory.minors import image_groups
     from theory.symbols import line_coimage
     rng = random.Random(1313)
@@ -942,7 +942,7 @@ def c13_numeric():
     R, _ = polynomial_ring([s for i in range(1, 5) for s in line_coimage(i)], sp.QQ)
     monos = monomials(image_groups(R, 4), (1, 1, 1, 1), R.ngens)
     pts = line_image_samples(cams, rng, 130)
-    E = sp.Matrix([[sp.prod([pt[k] ** e for k, e in enumerate(mon) if e]) for mon in monos] for pt in pts])
+    E = evaluation_matrix(pts, monos)
     d = numerical_rank(E, DPS)
     dim = len(monos) - d.rank
     return Evidence("refined" if dim == 30 else "fails", "81 - mpmath rank of the 130 x 81 evaluation matrix; 30 is what "
@@ -1054,7 +1054,7 @@ def c08():
 def c08_numeric():
     """dim of the true (1,1,1) piece for three views of a point: 27 - mpmath rank (dps 50) of the evaluation matrix
     at other generic and collinear cameras; exact spans give 10 for bi+trilinears and 9 / 7 for bilinears."""
-    from theory.ideals import monomials
+    from theory.ideals import evaluation_matrix, monomials
     from theory.minors import image_groups
     from theory.symbols import reference_camera
     out = {}
@@ -1067,7 +1067,7 @@ def c08_numeric():
         for _ in range(60):
             X = sp.Matrix([rng.randint(-30, 30) for _ in range(3)] + [1])
             pts.append([v for i in (1, 2, 3) for v in P[i] * X])
-        E = sp.Matrix([[sp.prod([pt[k] ** e for k, e in enumerate(mon) if e]) for mon in monos] for pt in pts])
+        E = evaluation_matrix(pts, monos)
         d = numerical_rank(E, DPS)
         out[label] = {"dim (1,1,1) piece": len(monos) - d.rank, "gap": d.gap}
     ok = all(v["dim (1,1,1) piece"] == 10 for v in out.values())

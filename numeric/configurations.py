@@ -37,6 +37,11 @@ def centre(cam: Camera) -> sp.Matrix:
     return -cam.R.inv() * cam.T
 
 
+def images_of(sc: Scene, m: int | None = None) -> dict[int, sp.Matrix]:
+    """The point images ``x_1 .. x_m`` of a scene."""
+    return {i: sc.image(i) for i in range(1, (m or sc.m) + 1)}
+
+
 def homog(v: sp.Matrix, w=1) -> sp.Matrix:
     return sp.Matrix(list(v) + [w])
 

@@ -29,10 +29,6 @@ REFERENCE_DPS = 200
 SEED = 17
 
 
-def _pts(sc):
-    return {i: sc.image(i) for i in range(1, sc.m + 1)}
-
-
 def rounder(precision):
     """Round an exact matrix entrywise to 53 bits (float64) or to ``precision`` decimal digits."""
     bits = 53 if precision is None else int(math.ceil(precision * math.log2(10)))
@@ -53,7 +49,7 @@ class Family:
 
 
 def _mp_family(name, claim, scene):
-    return Family(name, claim, scene, lambda sc, conv: M_p({i: conv(x) for i, x in _pts(sc).items()}, _cams(sc, conv)))
+    return Family(name, claim, scene, lambda sc, conv: M_p({i: conv(x) for i, x in cf.images_of(sc).items()}, _cams(sc, conv)))
 
 
 FAMILIES = (
@@ -62,7 +58,7 @@ FAMILIES = (
     Family("line near the plane of the centres (M_l, m=4)", "C16", lambda e: cf.coplanar_centres_line(4, SEED, True, e),
            lambda sc, conv: M_l({i: conv(sc.coimage(i)) for i in range(1, 5)}, _cams(sc, conv))),
     Family("centre near the plane of o_1 and l_1 (M_lp, m=3)", "C32", lambda e: cf.lp_rank_one(3, SEED, e),
-           lambda r, conv: M_lp(conv(r[1]), {i: conv(x) for i, x in _pts(r[0]).items()}, _cams(r[0], conv))),
+           lambda r, conv: M_lp(conv(r[1]), {i: conv(x) for i, x in cf.images_of(r[0]).items()}, _cams(r[0], conv))),
     Family("point near the plane of Fig. 8 ((55), m=6)", "C31", lambda e: cf.fig8_scene(SEED, e),
            lambda sc, conv: pattern_matrix(Pattern.parse("plllpp"), {i: conv(f) for i, f in
                                            sc.features(Pattern.parse("plllpp")).items()}, _cams(sc, conv))),

@@ -72,17 +72,9 @@ def test_json_polynomials_vanish_on_images_and_not_on_unrelated_images(tables3):
         P = Pattern.parse(inst[pid]["pattern"])
         sc, other = random_scene(3, 41, plane=P.plane), random_scene(3, 42, plane=P.plane)
 
-        def values(feats):
-            v = {}
-            for i, c in sc.cams.items():
-                v.update({f"T{i}_{r + 1}": c.T[r] for r in range(3)})
-                v.update({f"R{i}_{r + 1}{k + 1}": c.R[r, k] for r in range(3) for k in range(3)})
-            for i, f in feats.items():
-                v.update({f"{'x' if P.letters[i - 1] == 'p' else 'l'}{i}_{k + 1}": f[k] for k in range(3)})
-            if sc.plane is not None:
-                v.update({f"pi_{k + 1}": sc.plane[0][k] for k in range(3)}, pi_4=sc.plane[1])
-            return {sp.Symbol(k): val for k, val in v.items()}
-        good, bad = values(sc.features(P)), values(other.features(P))
+        good = {sp.Symbol(k): v for k, v in sc.symbol_values(P).items()}
+        bad = {sp.Symbol(k): v for k, v in {**sc.symbol_values(P), **{k: v for k, v in other.symbol_values(P).items()
+                                                                      if k[0] in "xl"}}.items()}
         polys = [sp.sympify(mn["poly"]) for mn in inst[pid]["minors"]]
         assert polys and all(p.subs(good) == 0 for p in polys), pid
         assert any(p.subs(bad) != 0 for p in polys), pid

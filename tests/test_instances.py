@@ -27,32 +27,15 @@ def test_rank_within_theorem1_bounds_at_random_scenes(seed, m, plane):
         assert P.rank_lower_bound <= r <= P.rank_bound, (str(P), seed, r)
 
 
-def _values(sc, pattern):
-    vals = {}
-    for i, c in sc.cams.items():
-        for r in range(3):
-            vals[f"T{i}_{r + 1}"] = c.T[r]
-            for k in range(3):
-                vals[f"R{i}_{r + 1}{k + 1}"] = c.R[r, k]
-    for i, f in sc.features(pattern).items():
-        for k in range(3):
-            vals[f"{'x' if pattern.letters[i - 1] == 'p' else 'l'}{i}_{k + 1}"] = f[k]
-    if sc.plane is not None:
-        for k in range(3):
-            vals[f"pi_{k + 1}"] = sc.plane[0][k]
-        vals["pi_4"] = sc.plane[1]
-    return vals
-
-
 @pytest.mark.parametrize("pattern", ["ppp", "lpp", "lll", "pll", "plp", "ppl", "llp", "ppp+plane", "lll+plane"])
 def test_minors_vanish_on_images_of_a_scene_and_not_on_unrelated_images(pattern):
     P = Pattern.parse(pattern)
     cs = classified(pattern)
     sc = random_scene(3, 31, plane=P.plane)
     other = random_scene(3, 32, plane=P.plane)
-    vals = _values(sc, P)
+    vals = sc.symbol_values(P)
     unrelated = dict(vals)
-    for k, v in _values(other, P).items():
+    for k, v in other.symbol_values(P).items():
         if k[0] in "xl":
             unrelated[k] = v
     ring = cs[0].minor.poly.ring

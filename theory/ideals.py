@@ -41,10 +41,14 @@ def _rank(rows: list[list]) -> int:
                          for r in rows], (len(rows), len(rows[0])), sp.QQ).rank()
 
 
+def evaluation_matrix(samples: list[list], monos: list[tuple[int, ...]]) -> sp.Matrix:
+    """Rows: the samples; columns: the monomials evaluated there (exact)."""
+    return sp.Matrix([[sp.prod([pt[k] ** e for k, e in enumerate(mon) if e]) for mon in monos] for pt in samples])
+
+
 def true_piece_dim(samples: list[list], monos: list[tuple[int, ...]]) -> int:
     """``dim I_d``: monomials minus the rank of their evaluation at the samples (exact values of all generators)."""
-    rows = [[sp.prod([pt[k] ** e for k, e in enumerate(mon) if e]) for mon in monos] for pt in samples]
-    return len(monos) - _rank(rows)
+    return len(monos) - _rank(evaluation_matrix(samples, monos).tolist())
 
 
 def generated_piece_dim(gens_polys, d: tuple[int, ...], R) -> int:

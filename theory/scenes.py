@@ -96,6 +96,19 @@ class Scene:
     def features(self, pattern: Pattern) -> dict[int, sp.Matrix]:
         return {i: (self.image(i) if ch == "p" else self.coimage(i)) for i, ch in enumerate(pattern.letters, start=1)}
 
+    def symbol_values(self, pattern: Pattern) -> dict[str, sp.Expr]:
+        """Values of the contract's symbols (cameras, the pattern's features, the plane) at this scene: substitute
+        them into a table's ``poly`` strings to evaluate a constraint here."""
+        vals = {}
+        for i, c in self.cams.items():
+            vals.update({f"T{i}_{r + 1}": c.T[r] for r in range(3)})
+            vals.update({f"R{i}_{r + 1}{k + 1}": c.R[r, k] for r in range(3) for k in range(3)})
+        for i, f in self.features(pattern).items():
+            vals.update({f"{'x' if pattern.letters[i - 1] == 'p' else 'l'}{i}_{k + 1}": f[k] for k in range(3)})
+        if self.plane is not None:
+            vals.update({f"pi_{k + 1}": self.plane[0][k] for k in range(3)}, pi_4=self.plane[1])
+        return vals
+
     def lines_through_point(self, i: int) -> list[sp.Matrix]:
         """Coimages in view ``i`` of the extra lines through ``X`` (Lemma 4, eq. (60))."""
         return [self.coimage(i, V) for V in self.extra_lines.get(i, [])]
