@@ -963,7 +963,7 @@ def _alg1_errors(pts, lns, motions_true, depths_true):
             "iterations": r.iterations}
 
 
-@check("C37", "noise-free-cubes", "exact")
+@check("C37", "noise-free-cubes", "numeric")
 def c37():
     """Noise-free images of the Sec. 7 scene in float64 (the data are exact up to one rounding)."""
     from . import cubes

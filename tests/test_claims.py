@@ -28,10 +28,17 @@ def test_every_claim_of_the_ledger_is_registered():
     assert ids == set(CLAIMS), sorted(ids ^ set(CLAIMS))
 
 
-def test_decided_claims_have_an_exact_check_and_open_ones_say_why():
+# Claims about floating-point behaviour, whose exact anchor is another claim's exact check.
+FLOATING_POINT_CLAIMS = {"C37": "recovery 'to rounding error' is a float64 statement; its exact anchor is the exact "
+                                "null space and projection of P_i (C36:projection-exact)"}
+
+
+def test_decided_claims_have_an_exact_and_a_numeric_check_and_open_ones_say_why():
     for c in CLAIMS.values():
         assert c.verdict in VERDICTS
         if c.verdict == "open":
             assert c.finding, c.id
-        else:
+            continue
+        if c.id not in FLOATING_POINT_CLAIMS:
             assert any(ch.kind == "exact" for ch in c.checks), f"{c.id} has a verdict but no exact check"
+        assert any(ch.kind == "numeric" for ch in c.checks), f"{c.id} has a verdict but no numeric cross-check"
