@@ -1,7 +1,7 @@
 """Naming minors by computation (issue 2, item 4).
 
 A minor ``g`` is first split as ``g = mono * h`` with ``mono`` the largest monomial dividing ``g``
-(``PolyElement.terms_gcd``): e.g. every 3x3 minor of (36) is ``l1_c * x2_t * h`` with ``h`` trilinear.
+(:func:`theory.minors.split_monomial`): e.g. every 3x3 minor of (36) is ``l1_c * x2_t * h`` with ``h`` trilinear.
 The factor ``h`` is then compared with the classical constraints of :mod:`theory.classical` for the
 views it involves, built from their own formulas:
 
@@ -21,11 +21,10 @@ from dataclasses import dataclass
 from typing import Mapping
 
 import sympy as sp
-from sympy.polys.matrices import DomainMatrix
 from sympy.polys.rings import PolyElement
 
 from . import classical
-from .minors import Minor, image_groups, multidegree, normalize, split_monomial
+from .minors import Minor, image_groups, multidegree, normalize, span_rank, split_monomial
 from .patterns import Pattern
 from .scenes import random_cameras
 from .symbols import Camera, line_coimage, plane as plane_symbols, point_image, reference_camera, symbol_info, symbolic_cameras
@@ -118,14 +117,10 @@ def candidate_keys(support: tuple[Slot, ...], has_plane: bool) -> list[tuple]:
 
 
 def family_name(key: tuple) -> str:
-    fam, kinds, views = key
+    fam, kinds, _ = key
     if fam == "tri":
-        base = NAMES.get(kinds, f"{kinds} trilinear")
-    elif fam == "hom":
-        base = NAMES["h" + kinds]
-    else:
-        base = NAMES[fam]
-    return base
+        return NAMES.get(kinds, f"{kinds} trilinear")
+    return NAMES["h" + kinds] if fam == "hom" else NAMES[fam]
 
 
 def reference_of(key: tuple) -> str:
@@ -193,31 +188,20 @@ class Classifier:
             self._spec_cache[(key, n)] = [split_monomial(q)[1] for q in polys if q]
         return self._spec_cache[(key, n)]
 
-    @staticmethod
-    def _rank(polys: list[PolyElement]) -> int:
-        monos = sorted({mon for p in polys for mon in p.keys()})
-        if not monos:
-            return 0
-        col = {mon: j for j, mon in enumerate(monos)}
-        rows = [[sp.QQ(0)] * len(monos) for _ in polys]
-        for i, p in enumerate(polys):
-            for mon, c in p.items():
-                rows[i][col[mon]] = c
-        return DomainMatrix(rows, (len(polys), len(monos)), sp.QQ).rank()
-
-    def _relation(self, h: PolyElement, key) -> str | None:
-        if normalize(h) in self._symbolic_family(key):
-            self._last_match = self._symbolic_family(key)[normalize(h)]
-            return "equal"
+    def _relation(self, h: PolyElement, key) -> tuple[str | None, PolyElement | None]:
+        """How ``h`` relates to the family ``key``, and the member it equals when the relation is ``equal``."""
+        members = self._symbolic_family(key)
+        if normalize(h) in members:
+            return "equal", members[normalize(h)]
         prop = span = True
         for n, (_, vals) in enumerate(self.specs):
             hs = self._specialize(h, vals)
             fam = self._spec_family(key, n)
             if not hs or not fam:
-                return None
-            prop &= any(self._rank([hs, f]) == 1 for f in fam)
-            span &= self._rank(fam + [hs]) == self._rank(fam)
-        return "proportional" if prop else ("span" if span else None)
+                return None, None
+            prop &= any(span_rank([hs, f]) == 1 for f in fam)
+            span &= span_rank(fam + [hs]) == span_rank(fam)
+        return ("proportional" if prop else ("span" if span else None)), None
 
     def classify(self, mn: Minor) -> Classified:
         mono_exp, h = split_monomial(mn.poly)
@@ -229,10 +213,9 @@ class Classifier:
         has_plane = any(mon[k] for mon in h.monoms() for k in self.plane_idx)
         if all(d <= 1 for d in slot_deg):
             for key in candidate_keys(support, has_plane):
-                self._last_match = None
-                rel = self._relation(h, key)
+                rel, matched = self._relation(h, key)
                 if rel:
                     return Classified(mn, mono, h, deg, family_name(key), rel, reference_of(key),
-                                      multidegree(mn.poly, self.slot_groups), self._last_match)
+                                      multidegree(mn.poly, self.slot_groups), matched)
         name = "multilinear in each feature (unnamed)" if all(d <= 1 for d in slot_deg) else "non-multilinear"
         return Classified(mn, mono, h, deg, name, None, None, multidegree(mn.poly, self.slot_groups))

@@ -12,9 +12,9 @@ from __future__ import annotations
 import itertools
 
 import sympy as sp
-from sympy.polys.matrices import DomainMatrix
 
-from .minors import image_groups, multidegree
+from .minors import image_groups, multidegree, span_rank
+from .ranks import exact_rank
 
 
 def monomials(groups: list[list[int]], d: tuple[int, ...], ngens: int) -> list[tuple[int, ...]]:
@@ -34,13 +34,6 @@ def monomials(groups: list[list[int]], d: tuple[int, ...], ngens: int) -> list[t
     return sorted(set(out))
 
 
-def _rank(rows: list[list]) -> int:
-    if not rows:
-        return 0
-    return DomainMatrix([[sp.QQ(v) if not isinstance(v, sp.Rational) else sp.QQ(int(v.p), int(v.q)) for v in r]
-                         for r in rows], (len(rows), len(rows[0])), sp.QQ).rank()
-
-
 def evaluation_matrix(samples: list[list], monos: list[tuple[int, ...]]) -> sp.Matrix:
     """Rows: the samples; columns: the monomials evaluated there (exact)."""
     return sp.Matrix([[sp.prod([pt[k] ** e for k, e in enumerate(mon) if e]) for mon in monos] for pt in samples])
@@ -48,7 +41,7 @@ def evaluation_matrix(samples: list[list], monos: list[tuple[int, ...]]) -> sp.M
 
 def true_piece_dim(samples: list[list], monos: list[tuple[int, ...]]) -> int:
     """``dim I_d``: monomials minus the rank of their evaluation at the samples (exact values of all generators)."""
-    return len(monos) - _rank(evaluation_matrix(samples, monos).tolist())
+    return len(monos) - exact_rank(evaluation_matrix(samples, monos))
 
 
 def generated_piece_dim(gens_polys, d: tuple[int, ...], R) -> int:
@@ -63,12 +56,4 @@ def generated_piece_dim(gens_polys, d: tuple[int, ...], R) -> int:
             continue
         for mon in monomials(groups, rest, R.ngens):
             vectors.append(g * R.from_dict({mon: 1}))
-    if not vectors:
-        return 0
-    monos = sorted({mm for v in vectors for mm in v.keys()})
-    col = {mm: j for j, mm in enumerate(monos)}
-    rows = [[0] * len(monos) for _ in vectors]
-    for i, v in enumerate(vectors):
-        for mm, c in v.items():
-            rows[i][col[mm]] = sp.Rational(c.numerator, c.denominator) if hasattr(c, "numerator") else c
-    return _rank(rows)
+    return span_rank(vectors)

@@ -106,6 +106,21 @@ def minors(M: sp.Matrix, order: int, m: int, ring_and_gens=None) -> list[Minor]:
     return out
 
 
+def span_rank(polys: list[PolyElement]) -> int:
+    """Dimension of the rational span of ``polys`` (elements of one polynomial ring over ZZ or QQ)."""
+    polys = [p for p in polys if p]
+    if not polys:
+        return 0
+    dom = polys[0].ring.domain
+    monos = sorted({mon for p in polys for mon in p.keys()})
+    col = {mon: j for j, mon in enumerate(monos)}
+    rows = [[sp.QQ.zero] * len(monos) for _ in polys]
+    for i, p in enumerate(polys):
+        for mon, c in p.items():
+            rows[i][col[mon]] = sp.QQ.convert_from(c, dom)
+    return DomainMatrix(rows, (len(polys), len(monos)), sp.QQ).rank()
+
+
 def split_monomial(p: PolyElement) -> tuple[tuple[int, ...], PolyElement]:
     """``p = x^e * q`` with ``x^e`` the largest monomial dividing ``p``; returns ``(e, q)``."""
     monos = p.monoms()

@@ -11,7 +11,3 @@ def exact_rank(M: sp.Matrix) -> int:
         return 0
     return DomainMatrix.from_Matrix(M).convert_to(sp.QQ).rank()
 
-
-def rank_mod_p(M: sp.Matrix, p: int) -> int:
-    """Rank of an integer/rational matrix over GF(p) (denominators must be units mod p)."""
-    return DomainMatrix.from_Matrix(M).convert_to(sp.QQ).convert_to(sp.GF(p)).rank()

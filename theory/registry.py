@@ -84,11 +84,6 @@ def check(cid: str, name: str, kind: str = "exact", exhaustive: bool = False):
     return deco
 
 
-def all_checks(include_exhaustive: bool = False) -> list[Check]:
-    return [ch for c in sorted(CLAIMS.values(), key=lambda c: c.id) for ch in c.checks
-            if include_exhaustive or not ch.exhaustive]
-
-
 def load_all() -> dict[str, Claim]:
     """Import every module that registers claims and checks (theory's, and numeric's if importable)."""
     from . import claims  # noqa: F401

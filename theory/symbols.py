@@ -83,13 +83,6 @@ def symbol_info(name: str) -> SymbolInfo:
     return SymbolInfo(name, "plane", None, feature, m["pc"])
 
 
-def is_image_symbol(name: str) -> bool:
-    try:
-        return symbol_info(name).kind in ("point", "line")
-    except ValueError:
-        return False
-
-
 @dataclass(frozen=True)
 class Camera:
     """``Pi_i = [R_i, T_i]`` (eq. (15)); entries symbolic or exact rationals."""

@@ -10,7 +10,7 @@ import sympy as sp
 from .. import claims  # noqa: F401
 from ..classify import Classified, Classifier
 from ..matrices import M_p, N_p, symbolic_instance
-from ..minors import minors, polynomial_ring
+from ..minors import minors, polynomial_ring, span_rank
 from ..patterns import Pattern
 from ..registry import Evidence, check, verdict_of
 from ..scenes import random_cameras
@@ -82,7 +82,7 @@ def _span_dims(seed: int) -> dict:
     Rg = polynomial_ring(N.free_symbols, sp.QQ)
     nm = [x.poly for x in minors(N, 7, 3, Rg)]
     cross = [x.poly for x in minors(M_p(xs, cams), 2, 3, Rg) if x.multidegree == (1, 1, 1)]
-    rk = Classifier._rank
+    rk = span_rank
     return {"seed": seed, "entries_of_19": len(cross), "dim_span_19": rk(cross), "Np_maximal_minors": len(nm),
             "dim_span_Np": rk(nm), "dim_union": rk(nm + cross)}
 
