@@ -86,3 +86,13 @@ def null_vector(M: sp.Matrix, dps: int = 50) -> list:
         U, S, V = mpmath.svd_r(to_mp(M))
         k = min(range(len(S)), key=lambda i: S[i]) if M.cols <= M.rows else M.cols - 1
         return [V[k, j] for j in range(M.cols)]
+
+
+def formed_rank(F) -> RankDecision:
+    """Rank of a matrix formed in floating point (:func:`numeric.forming.form`) at its own precision, with the
+    tolerance scaled by the size of its entries before cancellation (``F.scale``), so rank 0 can be decided."""
+    with mpmath.workdps(F.dps):
+        if 0 in F.shape:
+            return RankDecision(0, (), 0.0, math.inf, "empty")
+        s = sorted(mpmath.svd_r(F.value, compute_uv=False), reverse=True)
+        return _decide(list(s), F.shape, F.dps, f"mpmath dps={F.dps}, formed in floating point", F.scale)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import random
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Mapping
 
 import sympy as sp
@@ -219,3 +220,45 @@ class Classifier:
                                       multidegree(mn.poly, self.slot_groups), matched)
         name = "multilinear in each feature (unnamed)" if all(d <= 1 for d in slot_deg) else "non-multilinear"
         return Classified(mn, mono, h, deg, name, None, None, multidegree(mn.poly, self.slot_groups))
+
+
+@lru_cache(maxsize=None)
+def classified(pattern: str) -> tuple[Classified, ...]:
+    """All classified (rank_bound + 1)-minors of the symbolic instance of ``pattern`` (cached)."""
+    from .matrices import symbolic_instance
+    from .minors import minors, polynomial_ring
+    P = Pattern.parse(pattern)
+    M = symbolic_instance(P)
+    Rg = polynomial_ring(M.free_symbols)
+    C = Classifier(P, *Rg)
+    return tuple(C.classify(mn) for mn in minors(M, P.rank_bound + 1, P.views, Rg))
+
+
+def block_of(pattern: str, row: int) -> int:
+    """The view (2..m, or 0 for the plane row) that row ``row`` of the instance belongs to."""
+    P = Pattern.parse(pattern)
+    r = 0
+    for i, ch in enumerate(P.letters[1:], start=2):
+        n = 3 if ch == "p" else 1
+        if row < r + n:
+            return i
+        r += n
+    return 0
+
+
+def monomial_views(c: Classified) -> list[tuple[int, int]]:
+    """``(view, degree)`` of the image variables in the monomial factor of a classified minor."""
+    out = []
+    for g, e in zip(c.monomial.ring.gens, c.monomial.monoms()[0]):
+        if e:
+            out.append((symbol_info(str(g)).view, e))
+    return out
+
+
+def name_counts(cs) -> dict:
+    """``{"name [relation]": count}`` over classified minors."""
+    out: dict = {}
+    for c in cs:
+        key = f"{c.name} [{c.relation}]"
+        out[key] = out.get(key, 0) + 1
+    return out
