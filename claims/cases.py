@@ -50,6 +50,7 @@ class RankRun:
         self.min_gap = math.inf
         self.certified = 0
         self.certifiable = 0
+        self.notes: dict = {}
 
     def rank(self, label: str, builder, *args, paper=None, sharper=SAME, certify_bound: int | None = None) -> int:
         """The rank of ``builder(*args)``; ``certify_bound`` is a proven upper bound (float mode: certify it)."""
@@ -100,9 +101,15 @@ class RankRun:
         if sharper is not None and not sharper and label not in self.sharper_misses:
             self.sharper_misses.append(label)
 
+    def note(self, key: str, value) -> None:
+        """Record a number for the finding (one value per key; repeated values are collected)."""
+        seen = self.notes.setdefault(key, [])
+        if value not in seen:
+            seen.append(value)
+
     def numbers(self) -> dict:
         out = {"cases": self.n, "by_label": self.cases, "paper_misses": self.paper_misses,
-               "sharper_misses": self.sharper_misses}
+               "sharper_misses": self.sharper_misses, **{k: v[0] if len(v) == 1 else v for k, v in self.notes.items()}}
         if not self.exact:
             out.update({"dps": self.dps, "min_gap": "inf" if self.min_gap == math.inf else float(f"{self.min_gap:.3g}"),
                         "certified": f"{self.certified} of {self.certifiable}"})
