@@ -62,17 +62,19 @@ def scene_plane(X, V, draw):
 
 
 def generic_scene(m: int, seed, plane: bool = False, calibrated: bool = True, extra_lines_per_view: int = 0) -> Scene:
-    """A random scene for ``m`` views (:func:`theory.scenes.random_scene` for an exact draw)."""
+    """A random scene for ``m`` views, drawn from the draw's stream (for a fresh exact draw of seed ``s`` this is
+    :func:`theory.scenes.random_scene` ``(m, s)``). Redrawn until no image or coimage vanishes."""
     draw = draw_of(seed)
-    if draw.exact:
-        return random_scene(m, draw.seed, plane, calibrated, extra_lines_per_view)
-    cams = {i: Camera(draw.rotation() if calibrated else draw.matrix(), draw.vec()) for i in range(2, m + 1)}
-    X, V = homog(draw.vec()), homog(draw.vec())
-    sc = Scene(cams, X, V)
-    sc.extra_lines = {i: [homog(draw.vec()) for _ in range(extra_lines_per_view)] for i in range(1, m + 1)}
-    if plane:
-        sc.plane = scene_plane(X, V, draw)
-    return sc
+    while True:
+        cams = {i: Camera(draw.rotation() if calibrated else draw.matrix(), draw.vec()) for i in range(2, m + 1)}
+        X, V = homog(draw.vec()), homog(draw.vec())
+        sc = Scene(cams, X, V)
+        sc.extra_lines = {i: [homog(draw.vec()) for _ in range(extra_lines_per_view)] for i in range(1, m + 1)}
+        if plane:
+            sc.plane = scene_plane(X, V, draw)
+        if all(any(sc.image(i)) and any(sc.coimage(i)) and all(any(l) for l in sc.lines_through_point(i))
+               for i in range(1, m + 1)) and (not plane or sc.plane[1] != 0):
+            return sc
 
 
 def point_on_baseline(m: int, seed, view: int = 2, eps=0) -> Scene:

@@ -1,0 +1,133 @@
+"""The universal multiple-view matrix (Section 4): C25, C27, C28, C29."""
+from __future__ import annotations
+
+import sympy as sp
+
+from numeric import configurations as cf
+from theory.matrices import M_corner, M_p, M_tilde_pl, multiple_view_matrix, pattern_matrix
+from theory.patterns import all_patterns
+from theory.symbols import hat
+
+from .cases import rank_checks
+from .core import claim
+
+S = "universal"
+
+# ---------------------------------------------------------------- C25, C27
+claim("C25", "thm1", "Theorem 1", "for every m and every choice of D_1 and D_i^perp in (50): 1 <= rank M <= 2 if D_1 = "
+      "hat(l_1) and some D_i^perp = hat(x_i), else 0 <= rank M <= 1; the upper bound is attained generically",
+      "holds-generic",
+      "the rank equals Theorem 1's bound for every pattern of m = 2..6 at generic scenes ({generic_rank[cases]} exact "
+      "ranks over QQ; {generic_rank_float_scenes[cases]} floating-point decisions, min gap "
+      "{generic_rank_float_scenes[min_gap]}, of which {generic_rank_float_scenes[certified]} certified in ball "
+      "arithmetic), and stays within the bounds at collinear centres and points at infinity (m = 3, 4)",
+      generic=True, section=S)
+claim("C27", "cor7-planar", "Cor. 7, (53)", "appending [pi^1 D_1, pi^2] (53) keeps Theorem 1's conditions", "holds-generic",
+      "with the plane row the rank equals Theorem 1's bound for every pattern of m = 2..6 at generic coplanar scenes "
+      "({generic_rank_plane[cases]} exact, {generic_rank_plane_float_scenes[cases]} float decisions, "
+      "{generic_rank_plane_float_scenes[certified]} certified) and stays within the bounds at degenerate ones",
+      generic=True, section=S)
+
+
+def _theorem1(plane: bool, views=range(2, 7), degenerate=(3, 4)):
+    def cases(run, draw):
+        """Every pattern at a generic scene (rank = bound) and at collinear centres / a point at infinity."""
+        for m in views:
+            sc = cf.generic_scene(m, draw, plane=plane)
+            for P in all_patterns(m, plane):
+                run.rank(f"m={m} {P}", pattern_matrix, P, sc.features(P), sc.cams, sc.plane, paper=P.rank_bound,
+                         certify_bound=P.rank_bound)
+        for m in degenerate:
+            for label, point_on_line in (("collinear centres", True), ("point at infinity", False)):
+                sc = cf.collinear_centres(m, draw, point_on_line)
+                if not point_on_line:
+                    sc.X = sp.Matrix(list(sc.X[:3]) + [0])
+                if plane:
+                    sc.plane = cf.scene_plane(sc.X, sc.V, draw)
+                for P in all_patterns(m, plane):
+                    run.rank(f"{label} {P}", pattern_matrix, P, sc.features(P), sc.cams, sc.plane,
+                             paper=range(P.rank_lower_bound, P.rank_bound + 1))
+    return cases
+
+
+rank_checks("C25", "generic-rank", _theorem1(False), (1, 2), (2501,), "rank of every instance of (50)")
+rank_checks("C27", "generic-rank-plane", _theorem1(True), (1, 2), (2701,), "rank of every instance of (53)")
+rank_checks("C25", "many-seeds", _theorem1(False, range(2, 8), ()), range(9000, 9005), range(9100, 9102),
+            "every pattern up to m = 7 at five exact and two float scenes", exhaustive=True)
+
+# ---------------------------------------------------------------- C28
+claim("C28", "remark1-infinity", "Remark 1", "the rank conditions are unchanged for points and lines at infinity, and "
+      "invariant under projective transformations of the scene and under non-rigid transformations that keep the "
+      "incidences (the folded sheet)", "refined",
+      "ranks at infinity equal the generic ones for every pattern (m = 3, 4; {infinity_and_folding[cases]} exact and "
+      "{infinity_and_folding_float_scenes[cases]} float decisions); folding a square along its diagonal keeps every "
+      "vertex-and-edge condition (60) (ranks {infinity_and_folding[vertex ranks after folding]}), but the coplanarity "
+      "condition (49) of its four vertices goes from rank {infinity_and_folding[(49) flat]} to "
+      "{infinity_and_folding[(49) folded]}: only the incidences the map preserves are preserved. Projective invariance "
+      "is not tested separately (images are unchanged by a change of the scene's frame)",
+      sharper="rank conditions are unchanged at infinity; a non-rigid map keeps exactly the conditions of the incidences "
+              "it preserves", section=S)
+
+
+def c28_cases(run, draw):
+    """Points and lines at infinity for every pattern; a square folded along its diagonal."""
+    for m in (3, 4):
+        for P in all_patterns(m):
+            sc = cf.generic_scene(m, draw)
+            sc.X = sp.Matrix(list(sc.X[:3]) + [0])
+            run.rank(f"point at infinity {P}", pattern_matrix, P, sc.features(P), sc.cams, None, paper=P.rank_bound)
+            sc.V = sp.Matrix(list(sc.V[:3]) + [0])
+            run.rank(f"point and line at infinity {P}", pattern_matrix, P, sc.features(P), sc.cams, None,
+                     paper=P.rank_bound)
+    for name, q in (("flat", (1, 0)), ("folded", (2, 1))):
+        cams, verts = cf.folded_sheet(draw, q)
+        sc = cf.Scene(cams, verts[0], verts[1])
+        ranks = []
+        for a in range(4):
+            nb = [verts[(a + 1) % 4], verts[(a - 1) % 4]]
+            xs = {i: sc.image(i, verts[a]) for i in range(1, 5)}
+            lines = {i: [hat(sc.image(i, verts[a])) * sc.image(i, b) for b in nb] for i in range(2, 5)}
+            ranks.append(run.rank(f"{name}: vertex {a} with its edges", M_corner, xs, lines, cams, paper=1))
+        imgs = {i: [sc.image(i, v) for v in verts] for i in range(1, 5)}
+        r = run.rank(f"{name}: (49) on the four vertices", M_tilde_pl, imgs, cams, paper=1,
+                     sharper=1 if name == "flat" else 2)
+        run.note(f"(49) {name}", r)
+        if name == "folded":
+            run.note("vertex ranks after folding", ranks)
+
+
+rank_checks("C28", "infinity-and-folding", c28_cases, (3,), (61,), "ranks at infinity and on a folded sheet", sharper=True)
+
+# ---------------------------------------------------------------- C29
+claim("C29", "remark2-occlusion", "Remark 2", "omitting the rows of an occluded view keeps the rank condition; replacing a "
+      "missing point by lines through it keeps it; mismatched features raise the rank (generically), so the rank test "
+      "detects them", "holds-generic",
+      "omitting an occluded view's rows or replacing its point by two lines through it keeps rank 1, and a mismatched "
+      "view raises rank M_p to 2, at every generic scene tried ({occlusion_and_mismatch[cases]} exact and "
+      "{occlusion_and_mismatch_float_scenes[cases]} float decisions, m = 3..5)", generic=True, section=S)
+
+
+def _occluded(M):
+    return M[:-3, :]
+
+
+def _occluded_M_p(xs, cams):
+    return _occluded(M_p(xs, cams))
+
+
+def c29_cases(run, draw):
+    """Occluded views, a point replaced by lines through it, and a mismatched view."""
+    for m in (3, 4, 5):
+        sc = cf.generic_scene(m, draw, extra_lines_per_view=2)
+        xs = cf.images_of(sc, m)
+        run.rank(f"view {m} occluded m={m}", _occluded_M_p, xs, sc.cams, paper=1)
+        lines = {i: sc.lines_through_point(i) for i in range(2, m + 1)}
+        Dp = {i: (hat(xs[i]) if i != 2 else sp.Matrix.vstack(*[l.T for l in lines[2]])) for i in range(2, m + 1)}
+        run.rank(f"view 2's point replaced by two lines m={m}", multiple_view_matrix, xs[1], Dp, sc.cams, paper=1)
+        bad = dict(xs)
+        bad[m] = cf.generic_scene(m, draw).image(m)
+        run.rank(f"view {m} mismatched m={m}", M_p, bad, sc.cams, paper=2)
+
+
+rank_checks("C29", "occlusion-and-mismatch", c29_cases, (3, 4, 5), (61, 62, 63), "ranks with rows omitted, a point "
+            "replaced by lines, and a mismatched view")
