@@ -84,13 +84,22 @@ class RankRun:
         F = form(builder, *args, dps=self.dps)
         return (lambda i, j: F.value[i, j]), F.scale
 
+    def number(self, v):
+        """A number of a configuration in the run's arithmetic (exact, or an mpf at the run's precision)."""
+        if self.exact:
+            return v
+        import mpmath
+        with mpmath.workdps(self.dps):
+            return mpmath.mpf(v._mpf_) if hasattr(v, "_mpf_") else mpmath.mpf(v.p) / v.q
+
     def zero(self, value, scale) -> bool:
         """Exactly zero, or (floating point) below the rounding level of terms of size ``scale``."""
         if self.exact:
             return value == 0
         import mpmath
         with mpmath.workdps(self.dps):
-            return abs(value) <= scale * mpmath.mpf(10) ** (-(self.dps - 5))
+            return abs(self.number(value) if hasattr(value, "_mpf_") and not isinstance(value, mpmath.mpf) else value) \
+                <= scale * mpmath.mpf(10) ** (-(self.dps - 5))
 
     def expect(self, label: str, paper: bool | None, sharper=SAME) -> None:
         """A prediction that is not a single rank (a relation between ranks, a vanishing, ...)."""
@@ -109,7 +118,8 @@ class RankRun:
 
     def numbers(self) -> dict:
         out = {"cases": self.n, "by_label": self.cases, "paper_misses": self.paper_misses,
-               "sharper_misses": self.sharper_misses, **{k: v[0] if len(v) == 1 else v for k, v in self.notes.items()}}
+               "sharper_misses": self.sharper_misses, **{k: v[0] if len(v) == 1 else (", ".join(v) if all(isinstance(x, str) for x in v) else v)
+                  for k, v in self.notes.items()}}
         if not self.exact:
             out.update({"dps": self.dps, "min_gap": "inf" if self.min_gap == math.inf else float(f"{self.min_gap:.3g}"),
                         "certified": f"{self.certified} of {self.certifiable}"})
@@ -134,9 +144,11 @@ def rank_checks(cid: str, name: str, cases, exact_seeds, float_seeds, method: st
     """Register ``cases`` as an exact check on ``exact_seeds`` and a numeric check on ``float_seeds``."""
     def make(exact: bool, seeds):
         def run_check() -> Evidence:
+            import mpmath
             run = RankRun(exact)
-            for s in seeds:
-                cases(run, ExactDraw(s) if exact else FloatDraw(s, DPS))
+            with mpmath.workdps(DPS):  # arithmetic on formed entries inside the cases is at the working precision
+                for s in seeds:
+                    cases(run, ExactDraw(s) if exact else FloatDraw(s, DPS))
             return Evidence(run.numbers(), method, EXACT_FIELD if exact else FLOAT_FIELD, tuple(seeds))
         run_check.__doc__ = cases.__doc__
         return run_check

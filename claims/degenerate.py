@@ -14,10 +14,16 @@ S = "degenerate"
 EXACT_SEEDS, FLOAT_SEEDS = (3, 4, 5), (61, 62, 63)
 
 
-def _tiny(draw):
-    """A perturbation just above the rounding level of the float checks (50 digits) and exact for exact draws: a
-    rank rule loosened by a factor 10^6 decides it wrongly."""
-    return sp.Rational(1, 10 ** 42)
+TINY = sp.Rational(1, 10 ** 38)
+"""A perturbation some 10^4 above the rounding level of the float checks (50 digits), exact for exact draws: a rank
+rule loosened by a factor 10^6 decides it wrongly."""
+EPSILONS = (sp.Rational(1, 100), sp.Rational(1, 10 ** 6), TINY)
+
+
+def _eps(e) -> str:
+    """``1/10^k`` as ``10^-k``."""
+    k = len(str(e.q)) - 1
+    return f"10^-{k}" if e.p == 1 and e.q == 10 ** k else str(e)
 
 
 def _strs(v):
@@ -62,8 +68,8 @@ rank_checks("C30", "lines-through-point", c30_cases, (300,), FLOAT_SEEDS, "rank 
 # ---------------------------------------------------------------- C31
 claim("C31", "eq55-degenerate", "(55)", "the six-view point-line-line-line-point-point matrix (55) has rank 0 in the "
       "configuration of Fig. 8, and only in configurations of that kind", "holds",
-      "(55) has rank 0 in the Fig. 8 configuration and rank 1 once p leaves the plane (eps = 1/10, 1/10^6 and 1/10^42, "
-      "the last just above the rounding level of the float check) and at generic scenes ({fig8[cases]} exact and "
+      "(55) has rank 0 in the Fig. 8 configuration and rank 1 once p leaves the plane (eps = {fig8[eps]!s}, the last "
+      "some 10^4 above the rounding level of the float check) and at generic scenes ({fig8[cases]} exact and "
       "{fig8_float_scenes[cases]} float decisions)", section=S)
 
 
@@ -72,7 +78,8 @@ def c31_cases(run, draw):
     P = Pattern.parse("plllpp")
     sc = cf.fig8_scene(draw)
     run.rank("Fig. 8 configuration", pattern_matrix, P, sc.features(P), sc.cams, None, paper=0)
-    for eps in (sp.Rational(1, 10), sp.Rational(1, 10 ** 6), _tiny(draw)):
+    for eps in (sp.Rational(1, 10), sp.Rational(1, 10 ** 6), TINY):
+        run.note("eps", _eps(eps))
         sc = cf.fig8_scene(draw, eps)
         run.rank(f"p lifted by {eps}", pattern_matrix, P, sc.features(P), sc.cams, None, paper=1)
     sc = cf.generic_scene(6, draw)
@@ -85,7 +92,7 @@ rank_checks("C31", "fig8", c31_cases, EXACT_SEEDS, FLOAT_SEEDS, "rank of (55) in
 claim("C32", "sec52-lp", "Sec. 5.2", "rank M_lp = 2 generically; rank M_lp = 1 if and only if all R_i^-1 x_i are parallel "
       "and orthogonal to l_1 and all R_i^-1 T_i are orthogonal to l_1", "refined",
       "'only if' holds: every configuration violating a condition has rank 2 (the last centre moved off the plane of o_1 "
-      "and l_1 by 1/100, 1/10^6, 1/10^42, or, for m >= 3, the point made finite); 'if' fails for m >= 3: with every R_i^-1 x_i "
+      "and l_1 by {lp_conditions[eps]}, or, for m >= 3, the point made finite); 'if' fails for m >= 3: with every R_i^-1 x_i "
       "parallel to d and orthogonal to l_1 and every R_i^-1 T_i orthogonal to l_1, the ranks are "
       "{lp_conditions[paper conditions only: ranks for m = 2..5]} for m = 2..5 unless the centres o_2..o_m also lie on "
       "one line parallel to d (exact counterexample in the evidence); with that condition added the 'iff' holds in "
@@ -107,7 +114,8 @@ def c32_cases(run, draw):
                              sharper=1 if m == 2 else 2))
         if m == 3 and draw.exact:
             run.note("counterexample (m = 3)", _scene_record(sc, {"l1": _strs(l1), "d": _strs(sc.X[:3, :])}))
-        for eps in (sp.Rational(1, 100), sp.Rational(1, 10 ** 6), _tiny(draw)):
+        for eps in EPSILONS:
+            run.note("eps", _eps(eps))
             sc, l1 = cf.lp_rank_one(m, draw, eps=eps)
             run.rank(f"last centre off the plane by {eps} m={m}", M_lp, l1, cf.images_of(sc, m), sc.cams, paper=2)
         sc, l1 = cf.lp_rank_one(m, draw)

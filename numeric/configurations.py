@@ -213,3 +213,24 @@ def folded_sheet(seed, fold) -> tuple[dict, list[sp.Matrix]]:
     Rf = quaternion_rotation(w, *(k * axis / 4))
     Dp = A + Rf * (D - A)
     return cams, [homog(A), homog(B), homog(C), homog(Dp)]
+
+
+def corner_points(seed, n: int, lines_per_corner: int):
+    """``n`` random finite points with depth ``Z > 0`` in view 1, each with ``lines_per_corner`` random 3-D lines
+    through it (given by a second point): the corners and edges of (60)-(62)."""
+    draw = draw_of(seed)
+    out = []
+    while len(out) < n:
+        X = sp.Matrix([draw.number(-9, 9), draw.number(-9, 9), draw.number(1, 12), 1])
+        out.append((X, [homog(draw.vec()) for _ in range(lines_per_corner)]))
+    return out
+
+
+def corner_rows(cam: Camera, corners):
+    """``(lambda_1^j, x_1^j, x_i^j, [l_i^{kj}])`` for :func:`theory.matrices.P_i`, with ``x_1`` normalised
+    (``lambda_1 = Z``) and ``x_i = Pi_i X``, ``l_i = x_i x (Pi_i V)``."""
+    rows = []
+    for X, Vs in corners:
+        xi = cam.Pi * X
+        rows.append((X[2], X[:3, :] / X[2], xi, [hat(xi) * (cam.Pi * V) for V in Vs]))
+    return rows
