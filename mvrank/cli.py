@@ -148,50 +148,23 @@ def cmd_precision(args) -> int:
     return 0
 
 
-def _ledger_md(rows) -> str:
-    out = ["# The claims ledger", "",
-           "Produced by `mvrank verify`: every check of every claim of `shared/claims.md` was run; `computed` is the "
-           "verdict each check derived from its own numbers (they must all agree with the recorded verdict).", "",
-           "| claim | ref | verdict | checks (kind: computed) | finding |", "|---|---|---|---|---|"]
-    for r in rows:
-        checks = "; ".join(f"{c['name']} ({c['kind']}: {c['computed']})" for c in r["checks"]) or "none"
-        out.append(f"| {r['id']} {r['slug']} | {r['ref']} | **{r['verdict']}** | {checks} | {r['finding']} |")
-    return "\n".join(out) + "\n"
-
-
 def cmd_verify(args) -> int:
-    import json as _json
-
-    from theory.registry import load_all
+    from claims import load_all
+    from claims.ledger import disagreements, run_claims, to_json, to_markdown
     from .output import write_atomically
     claims = load_all()
     wanted = set(args.claims or [])
     unknown = wanted - set(claims)
     if unknown:
-        raise UsageError(f"unknown claim id(s): {', '.join(sorted(unknown))} (ids are C01..C38)")
-    rows, disagree, t0 = [], [], time.perf_counter()
-    for cid in sorted(claims):
-        if wanted and cid not in wanted:
-            continue
-        c = claims[cid]
-        checks = []
-        for ch in c.checks:
-            if ch.exhaustive and not args.exhaustive:
-                continue
-            ev = ch.run()
-            _progress(f"{ch.id}: {ev.verdict} ({ev.seconds:.1f} s)")
-            checks.append({"name": ch.name, "kind": ch.kind, "computed": ev.verdict, "method": ev.method,
-                           "field": ev.field, "seed": ev.seed, "numbers": ev.numbers})
-            if ev.verdict != c.verdict:
-                disagree.append(ch.id)
-        rows.append({"id": cid, "slug": c.slug, "ref": c.ref, "statement": c.statement, "verdict": c.verdict,
-                     "finding": c.finding, "checks": checks})
+        raise UsageError(f"unknown claim id(s): {', '.join(sorted(unknown))} (ids are {min(claims)}..{max(claims)})")
+    t0 = time.perf_counter()
+    rows = run_claims(wanted, args.exhaustive, _progress)
     out = Path(args.out)
-    write_atomically({out / "ledger.md": _ledger_md(rows),
-                      out / "ledger.json": _json.dumps({"claims": rows}, indent=1, default=str) + "\n"})
+    write_atomically({out / "ledger.md": to_markdown(rows), out / "ledger.json": to_json(rows)})
     _progress(f"wrote {out / 'ledger.md'}, {out / 'ledger.json'}: {len(rows)} claims in {time.perf_counter() - t0:.1f} s")
-    if disagree:
-        _progress(f"checks disagreeing with the recorded verdict: {', '.join(disagree)}")
+    bad = disagreements(rows)
+    if bad:
+        _progress(f"checks disagreeing with the recorded verdict: {', '.join(bad)}")
         return 1
     return 0
 

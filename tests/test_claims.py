@@ -1,31 +1,65 @@
-"""The claims are tests: every registered check runs and must compute the verdict recorded for its claim."""
+"""The claims are tests: every check computes the recorded verdict, and every finding is the recorded one.
+
+Each check runs once per session (``_OUTCOMES``). The recorded findings and verdicts are those of the committed
+ledger ``docs/ledger/ledger.json`` (regenerate with ``mvrank verify --out docs/ledger`` after a deliberate change):
+a change of the mathematics that changes a number in a finding fails ``test_finding_is_the_recorded_one``.
+"""
+import json
+import re
+from pathlib import Path
+
 import pytest
 
-from theory.registry import CLAIMS, VERDICTS, load_all
+from claims import VERDICTS, load_all
+from claims.core import KINDS, decide
 
-load_all()
-CHECKS = [ch for c in sorted(CLAIMS.values(), key=lambda c: c.id) for ch in c.checks]
+ROOT = Path(__file__).resolve().parents[1]
+CLAIMS = load_all()
+CHECKS = [ch for c in CLAIMS.values() for ch in c.checks]
+RECORDED = {r["id"]: r for r in json.loads((ROOT / "docs" / "ledger" / "ledger.json").read_text())["claims"]}
+_OUTCOMES: dict = {}
+
+
+def outcome(ch):
+    if ch.id not in _OUTCOMES:
+        _OUTCOMES[ch.id] = ch.run()
+    return _OUTCOMES[ch.id]
 
 
 def _param(ch):
-    marks = [pytest.mark.exhaustive] if ch.exhaustive else []
-    return pytest.param(ch, id=ch.id, marks=marks)
+    return pytest.param(ch, id=ch.id, marks=[pytest.mark.exhaustive] if ch.exhaustive else [])
 
 
 @pytest.mark.parametrize("chk", [_param(ch) for ch in CHECKS])
 def test_check_computes_recorded_verdict(chk):
-    ev = chk.run()
-    assert ev.verdict == CLAIMS[chk.claim].verdict, (chk.id, ev.numbers)
+    o = outcome(chk)
+    assert o.verdict == CLAIMS[chk.claim].verdict, (chk.id, o.paper, o.sharper, o.evidence.numbers)
 
 
-def test_every_claim_of_the_ledger_is_registered():
-    import re
-    from pathlib import Path
-    ledger = Path(__file__).resolve().parents[2] / "shared" / "claims.md"
-    if not ledger.exists():
-        pytest.skip("shared/claims.md is not beside this checkout")
-    ids = set(re.findall(r"^- `(C\d\d) ", ledger.read_text(), flags=re.M))
-    assert ids == set(CLAIMS), sorted(ids ^ set(CLAIMS))
+@pytest.mark.parametrize("cid", sorted(CLAIMS))
+def test_finding_is_the_recorded_one(cid):
+    c = CLAIMS[cid]
+    outs = [outcome(ch) for ch in c.checks if not ch.exhaustive]
+    assert cid in RECORDED, f"{cid} is not in docs/ledger/ledger.json: run mvrank verify --out docs/ledger"
+    assert RECORDED[cid]["verdict"] == c.verdict
+    assert c.render_finding(outs) == RECORDED[cid]["finding"]
+
+
+def _ids(text: str) -> set:
+    return set(re.findall(r"^- `(C\d\d) ", text, flags=re.M))
+
+
+def test_registry_covers_the_project_claims_list():
+    """docs/claims.md is the project's copy of the claims list; the registry must cover exactly its ids."""
+    ids = _ids((ROOT / "docs" / "claims.md").read_text())
+    assert len(ids) == 38 and ids == set(CLAIMS), sorted(ids ^ set(CLAIMS))
+
+
+def test_project_claims_list_is_the_shared_one():
+    shared = ROOT.parent / "shared" / "claims.md"
+    if not shared.exists():
+        pytest.skip(f"{shared} is not beside this checkout: the project's copy docs/claims.md was compared instead")
+    assert shared.read_text() == (ROOT / "docs" / "claims.md").read_text(), "shared/claims.md changed: update docs/claims.md"
 
 
 # Claims about floating-point behaviour, whose exact anchor is another claim's exact check.
@@ -33,12 +67,30 @@ FLOATING_POINT_CLAIMS = {"C37": "recovery 'to rounding error' is a float64 state
                                 "null space and projection of P_i (C36:projection-exact)"}
 
 
-def test_decided_claims_have_an_exact_and_a_numeric_check_and_open_ones_say_why():
+def test_decided_claims_have_an_exact_and_an_independent_numeric_check():
     for c in CLAIMS.values():
-        assert c.verdict in VERDICTS
+        assert c.verdict in VERDICTS and c.statement and c.section
+        assert all(ch.kind in KINDS for ch in c.checks)
         if c.verdict == "open":
-            assert c.finding, c.id
+            assert c.finding.startswith("not decided"), c.id
             continue
         if c.id not in FLOATING_POINT_CLAIMS:
             assert any(ch.kind == "exact" for ch in c.checks), f"{c.id} has a verdict but no exact check"
-        assert any(ch.kind == "numeric" for ch in c.checks), f"{c.id} has a verdict but no numeric cross-check"
+        assert any(ch.kind == "numeric" for ch in c.checks), f"{c.id} has no independent numeric check"
+        if c.verdict == "refined":
+            assert c.sharper and all(ch.sharper for ch in c.checks), f"{c.id} is refined without a sharper statement"
+
+
+@pytest.mark.parametrize("paper,sharper,generic,want", [
+    (True, None, False, "holds"), (True, False, True, "holds-generic"), (False, True, False, "refined"),
+    (False, False, False, "fails"), (False, None, False, "fails"), (None, True, False, "open")])
+def test_verdict_follows_from_the_predicates(paper, sharper, generic, want):
+    assert decide(paper, sharper, generic) == want
+
+
+def test_rank_predicates_can_give_every_verdict():
+    """The rank checks' predicates read the misses they computed: no miss, only paper misses, both."""
+    from claims.cases import paper_true, sharper_true
+    for pm, sm, want in (([], [], "holds"), (["a"], [], "refined"), (["a"], ["a"], "fails")):
+        n = {"paper_misses": pm, "sharper_misses": sm}
+        assert decide(paper_true(n), sharper_true(n)) == want

@@ -4,7 +4,7 @@ import pytest
 import sympy as sp
 from hypothesis import given, strategies as st
 
-from theory.checks.minors_checks import classified
+from theory.classify import classified
 from theory.matrices import pattern_matrix
 from theory.patterns import Pattern, all_patterns
 from theory.ranks import exact_rank

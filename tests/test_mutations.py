@@ -1,11 +1,15 @@
-"""The checks can fail: break the mathematics on purpose and watch the recorded verdicts stop matching."""
+"""The checks can fail: break the mathematics on purpose (in process) and watch the verdicts stop matching.
 
+The full mutation run over the definitions is ``python tools/mutation.py`` (textual mutants, each in a copy of the
+tree); these are the quick in-process ones.
+"""
+import claims.universal  # noqa: F401  (registers C25)
 import theory.classical as classical
+import theory.classify as classify
 import theory.matrices as matrices
-from theory.checks import minors_checks
-from theory.registry import CLAIMS, load_all
+from claims import load_all
 
-load_all()
+CLAIMS = load_all()
 
 
 def _run(cid, name):
@@ -20,7 +24,7 @@ def test_non_skew_hat_breaks_theorem1(monkeypatch):
         H[0, 1] = -H[0, 1]
         return H
     monkeypatch.setattr(matrices, "hat", bad_hat)
-    assert _run("C25", "generic-rank-exact").verdict == "fails"
+    assert _run("C25", "generic-rank").verdict == "fails"
 
 
 def test_transposed_rotation_in_M_breaks_theorem1(monkeypatch):
@@ -29,23 +33,23 @@ def test_transposed_rotation_in_M_breaks_theorem1(monkeypatch):
     def transposed(D1, Dperps, cams, plane=None):
         return orig(D1, Dperps, {i: matrices.Camera(c.R.T, c.T) for i, c in cams.items()}, plane)
     monkeypatch.setattr(matrices, "multiple_view_matrix", transposed)
-    assert _run("C25", "generic-rank-exact").verdict == "fails"
+    assert _run("C25", "generic-rank").verdict == "fails"
 
 
 def test_transposed_fundamental_matrix_loses_the_bilinear_names(monkeypatch):
     orig = classical.fundamental_matrix
     monkeypatch.setattr(classical, "fundamental_matrix", lambda a, b: orig(a, b).T)
-    minors_checks.classified.cache_clear()
+    classify.classified.cache_clear()
     try:
         assert _run("C06", "within-block-minors").verdict == "fails"
     finally:
-        minors_checks.classified.cache_clear()
+        classify.classified.cache_clear()
 
 
 def test_wrong_rank_bound_is_caught(monkeypatch):
     from theory.patterns import Pattern
     monkeypatch.setattr(Pattern, "rank_bound", property(lambda self: 1))
-    assert _run("C25", "generic-rank-exact").verdict == "fails"
+    assert _run("C25", "generic-rank").verdict == "fails"
 
 
 def test_global_sign_of_hat_is_an_invariance_not_a_bug(monkeypatch):
@@ -53,10 +57,10 @@ def test_global_sign_of_hat_is_an_invariance_not_a_bug(monkeypatch):
     and every minor changes at most by a sign. So only a non-skew 'hat' (above) can be caught by the ranks."""
     good_hat = matrices.hat
     monkeypatch.setattr(matrices, "hat", lambda u: -good_hat(u))
-    assert _run("C25", "generic-rank-exact").verdict == "holds-generic"
+    assert _run("C25", "generic-rank").verdict == "holds-generic"
     from theory.matrices import symbolic_instance
-    from theory.patterns import Pattern
     from theory.minors import minors, normalize, polynomial_ring
+    from theory.patterns import Pattern
     P = Pattern.parse("lpp")
     flipped = symbolic_instance(P)
     monkeypatch.setattr(matrices, "hat", good_hat)

@@ -22,7 +22,8 @@ def test_rank_rule_reports_gap_and_values():
     sc = cf.collinear_centres(3, 5, True, sp.Rational(1, 10**20))
     M = M_p({i: sc.image(i) for i in (1, 2, 3)}, sc.cams)
     hi, lo = numerical_rank(M, 50), numerical_rank(M, None)
-    assert hi.rank == 1 and hi.gap == float("inf") or hi.gap > 1
+    # M_p has rank 1 exactly (eps = 1e-20 off the centre line); sigma_2 is rounding noise: ~1e-50 and ~1e-16 relative
+    assert hi.rank == 1 and lo.rank == 1 and hi.gap > 1e40 and 1e10 < lo.gap < 1e40
     assert len(hi.singular_values) == 2 and hi.precision == "mpmath dps=50"
     assert lo.precision == "float64 (numpy)"
 

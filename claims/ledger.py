@@ -1,0 +1,79 @@
+"""The ledger: every claim's checks run, their verdicts and evidence, and the findings filled from the evidence.
+
+``run_claims`` runs the registry; ``to_json`` and ``to_markdown`` write what ``mvrank verify`` produces (the
+committed copy is ``docs/ledger/``). Nothing time-dependent is written, so the files are reproducible byte for byte.
+"""
+from __future__ import annotations
+
+import json
+from typing import Callable
+
+from . import load_all
+from .core import Claim, Outcome
+
+REFERENCE_LEDGER = "docs/ledger/ledger.json"
+
+
+def run_claim(c: Claim, exhaustive: bool = False, progress: Callable[[str], None] | None = None) -> list[Outcome]:
+    out = []
+    for ch in c.checks:
+        if ch.exhaustive and not exhaustive:
+            continue
+        o = ch.run()
+        if progress:
+            progress(f"{ch.id}: {o.verdict} ({o.seconds:.1f} s)")
+        out.append(o)
+    return out
+
+
+def claim_row(c: Claim, outcomes: list[Outcome]) -> dict:
+    return {"id": c.id, "slug": c.slug, "ref": c.ref, "section": c.section, "statement": c.statement,
+            "sharper_statement": c.sharper, "verdict": c.verdict, "finding": c.render_finding(outcomes),
+            "checks": [o.as_dict() for o in outcomes]}
+
+
+def run_claims(ids=None, exhaustive: bool = False, progress=None) -> list[dict]:
+    claims = load_all()
+    return [claim_row(c, run_claim(c, exhaustive, progress)) for cid, c in claims.items() if not ids or cid in ids]
+
+
+def disagreements(rows: list[dict]) -> list[str]:
+    """``claim:check`` of every check whose computed verdict is not the claim's recorded verdict."""
+    return [f"{r['id']}:{ch['name']}" for r in rows for ch in r["checks"] if ch["computed"] != r["verdict"]]
+
+
+def to_json(rows: list[dict]) -> str:
+    return json.dumps({"claims": rows}, indent=1, default=str, sort_keys=False) + "\n"
+
+
+def _yes(v) -> str:
+    return {True: "true", False: "false", None: "-"}[v]
+
+
+def to_markdown(rows: list[dict]) -> str:
+    counts: dict = {}
+    for r in rows:
+        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+    out = ["# The claims ledger", "",
+           "Produced by `mvrank verify`. Each check computes numbers; two predicates over them, the paper's statement and "
+           "the finding's sharper statement, give its verdict (paper's true: `holds`, or `holds-generic` for a generic "
+           "statement; else sharper true: `refined`; else `fails`). Every check of a claim must compute the recorded "
+           "verdict, and the finding is filled from the checks' numbers. Evidence in full: `ledger.json`.", "",
+           "Verdicts: " + ", ".join(f"{v} {n}" for v, n in sorted(counts.items())) + ".", "",
+           "| claim | ref | verdict |", "|---|---|---|"]
+    out += [f"| [{r['id']} {r['slug']}](#{r['id'].lower()}-{r['slug']}) | {r['ref']} | **{r['verdict']}** |" for r in rows]
+    for r in rows:
+        out += ["", f"## {r['id']} {r['slug']}", "", f"**{r['verdict']}** · {r['ref']} · section `{r['section']}`", "",
+                f"*Statement.* {r['statement']}.", ""]
+        if r["sharper_statement"]:
+            out += [f"*Sharper statement.* {r['sharper_statement']}.", ""]
+        out += [f"*Finding.* {r['finding']}.", ""]
+        if r["checks"]:
+            out += ["| check | kind | computed | paper's statement | sharper | arithmetic | seeds |", "|---|---|---|---|---|---|---|"]
+            for ch in r["checks"]:
+                seed = ch["seed"] if ch["seed"] is not None else "-"
+                out.append(f"| {ch['name']} | {ch['kind']} | {ch['computed']} | {_yes(ch['paper_statement_true'])} | "
+                           f"{_yes(ch['sharper_statement_true'])} | {ch['field']} | {seed} |")
+        else:
+            out.append("No check is registered.")
+    return "\n".join(out) + "\n"

@@ -1,1 +1,0 @@
-"""Exact checks of the claims, registered into :mod:`theory.registry` on import."""
