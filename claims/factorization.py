@@ -61,9 +61,10 @@ claim("C35", "eq62-rank11", "(62)", "P_i (62) has rank 11, so (R_i, T_i) is uniq
       "or 12 lines' (and no fewer)", "refined",
       "the 8-corner P_i has rank {least_features[8 corners with 3 edges: exact rank]} (exact; mpmath "
       "{least_features[8 corners with 3 edges: mpmath rank]}), but the least generic counts for rank 11 are "
-      "{least_features[least corners for rank 11]}: 6 points already suffice (the paper says more than 6), 11 lines on "
-      "11 distinct corners (not 12), and lines through one corner add at most what its point adds (two lines per corner: "
-      "6 corners). Float scenes: {counts_float[ranks]}",
+      "{least_features[least corners for rank 11]}: {least_features[least][points only]} points already suffice (the paper "
+      "says more than 6), {least_features[least][one line per corner]} lines on as many distinct corners (not 12), and "
+      "lines through one corner add at most what its point adds (two lines per corner: "
+      "{least_features[least][two lines per corner]} corners). Float scenes: {counts_float[ranks]}",
       sharper="rank 11 from 6 generic points, or from 11 generic lines on distinct corners, or from 6 corners with two "
               "lines each", section=S)
 
@@ -179,8 +180,9 @@ claim("C37", "alg1-exact", "Algorithm 1", "Algorithm 1 recovers motion and struc
       "on the four-cube scene of Sec. 7 (numeric/cubes.py) the largest errors are {noise_free_cubes[worst]} and on random "
       "scenes whose translations differ in length (|T_i| from {noise_free_random[shortest T]} to "
       "{noise_free_random[longest T]}) {noise_free_random[worst]}, points only and mixed, in float64; iterations "
-      "{noise_free_random[iterations]}. The paper's rotation error arccos((tr(R R~^T) - 1)/2) is ill-conditioned at 0 "
-      "(about 1e-6 degrees from rounding alone)", section=S)
+      "{noise_free_random[iterations]}. The paper's rotation error arccos((tr(R R~^T) - 1)/2) is ill-conditioned at 0: "
+      "on these noise-free runs it reads up to {noise_free_cubes[largest arccos error (degrees)]} degrees from rounding "
+      "alone", section=S)
 
 ALG1_TOL = 1e-9
 
@@ -192,8 +194,10 @@ def _alg1_errors(pts, lns, motions_true, depths_true) -> dict:
     eR = max(float(np.linalg.norm(R - Rt)) for (R, _), (Rt, _) in zip(r.motions, motions_true))
     eT = max(float(np.linalg.norm(T - Tt / lam1)) for (_, T), (_, Tt) in zip(r.motions, motions_true))
     a = depths_true / lam1
+    arccos = max(float(np.degrees(np.arccos(np.clip((np.trace(R @ Rt.T) - 1) / 2, -1, 1))))
+                 for (R, _), (Rt, _) in zip(r.motions, motions_true))
     return {"R": eR, "T": eT, "structure": float(np.linalg.norm(r.depths - a) / np.linalg.norm(a)),
-            "iterations": r.iterations}
+            "iterations": r.iterations, "arccos": arccos}
 
 
 def _rotation(axis, angle):
@@ -205,7 +209,8 @@ def _summary(out: dict) -> dict:
     worst = {k: max(v[k] for v in out.values()) for k in ("R", "T", "structure")}
     return {"runs": out, "worst": ", ".join(f"|{k} error| {v:.0e}" for k, v in worst.items()),
             "all below tolerance": all(v < ALG1_TOL for v in worst.values()),
-            "iterations": sorted({v["iterations"] for v in out.values()})}
+            "iterations": sorted({v["iterations"] for v in out.values()}),
+            "largest arccos error (degrees)": f"{max(v['arccos'] for v in out.values()):.0e}"}
 
 
 @check("C37", "noise-free-cubes", "numeric", paper=lambda n: n["all below tolerance"])

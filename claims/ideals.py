@@ -83,7 +83,7 @@ claim("C08", "cor1-generators", "Cor. 1 (1)", "bilinear and trilinear constraint
       "corresponding images of a point satisfy, the rank condition (the minors of M_p) gives that ideal, and quadrilinear "
       "constraints add nothing", "refined",
       "exact multigraded pieces at rational cameras: the bilinears and trilinears of all pairs and triples span the true "
-      "piece in every degree checked (m = 3: {pieces[degrees m=3]}; m = 4: (1,1,1,1)), for generic and for collinear "
+      "piece in every degree checked (m = 3: {pieces[degrees m=3]}; m = 4: {pieces[degrees m=4]}), for generic and for collinear "
       "centres, so quadrilinears add nothing there. Trilinears are needed even for generic cameras (bilinears give "
       "{pieces[bilinears in (1,1,1), generic]} in (1,1,1); {pieces[bilinears in (1,1,1), collinear]} for collinear "
       "centres). But the minors of M_p, which the proof uses, do not generate the ideal: {pieces[minors in (1,1,0)]} "
@@ -97,7 +97,7 @@ claim("C08", "cor1-generators", "Cor. 1 (1)", "bilinear and trilinear constraint
 def _c08_numbers(generic, g4, coll) -> dict:
     every = list(generic.values()) + list(g4.values()) + list(coll.values())
     frac = lambda row, key: f"{row[key]} of {row['true']}"  # noqa: E731
-    return {"generic m=3": generic, "generic m=4": g4, "collinear m=3": coll, "degrees m=3": ", ".join(generic),
+    return {"generic m=3": generic, "generic m=4": g4, "collinear m=3": coll, "degrees m=3": ", ".join(generic), "degrees m=4": ", ".join(g4),
             "bi+tri generate": all(r["bi+trilinears"] == r["true"] for r in every),
             "quadrilinears add nothing": all(r["bi+trilinears"] == r["true"] for r in g4.values()),
             "trilinears needed": any(r["bilinears"] < r["true"] for r in generic.values()),
