@@ -46,3 +46,13 @@ def test_minors_vanish_on_images_of_a_scene_and_not_on_unrelated_images(pattern)
                    for mon, c in p.terms())
     assert all(ev(c.minor.poly, vals) == 0 for c in cs)
     assert any(ev(c.minor.poly, unrelated) != 0 for c in cs)
+
+
+def test_coplanar_instance_is_linear_in_each_of_its_eight_images():
+    """(49) for m = 2 is 2x2, so it has one 2x2 minor; with symbolic cameras it is of degree 1 in each of the four
+    point images of each view (C24's sharper statement, computed symbolically here; distinct features must get
+    distinct symbols, or the virtual lines vanish)."""
+    from theory.tables import InstanceSpec, build_instance
+    rec = build_instance(InstanceSpec(2, "coplanar"))["record"]
+    assert rec["shape"] == [2, 2] and rec["counts"]["minors"] == 1
+    assert rec["minors"][0]["feature_degrees"] == {f"x{i}{s}": 1 for i in (1, 2) for s in ("", "_f2", "_f3", "_f4")}
