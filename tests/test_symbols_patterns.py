@@ -42,3 +42,11 @@ def test_bad_patterns_are_rejected(bad):
 
 def test_all_patterns_counts():
     assert len(all_patterns(3)) == 8 and len(all_patterns(4, None)) == 32
+
+
+@given(st.integers(1, 9), st.integers(1, 4), st.sampled_from([point_image, line_coimage]))
+def test_symbol_names_round_trip(view, feature, make):
+    """Every symbol of feature ``j`` in view ``i`` parses back to view ``i`` and feature ``j`` (1 when unsuffixed)."""
+    for c, s in enumerate(make(view, feature), start=1):
+        info = symbol_info(str(s))
+        assert (info.view, info.feature, info.component) == (view, feature, str(c))

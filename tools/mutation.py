@@ -123,18 +123,28 @@ CATALOGUE = (
            k("C37"), "the sign of the depths of (61)"),
     Mutant("A05", "numeric/factorization.py", "rows.append(np.hstack([lam_j * np.kron(D, a[None, :]), D]))",
            "rows.append(np.hstack([np.kron(D, a[None, :]), D]))", k("C37"), "the depths dropped from P_i"),
-    Mutant("A06", "numeric/factorization.py", "    T2 = T2 / lam[0]\n", "", k("C37"),
-           "the first translation not scaled to lambda_1^1 = 1"),
+    # (not a mutant: dropping "T2 = T2 / lam[0]" is equivalent, since the loop replaces the first motion before use)
+    Mutant("A06", "numeric/factorization.py", "        out.append(-np.dot(u, v) / np.dot(u, u))",
+           "        out.append(np.dot(u, v) / np.dot(u, u))", k("C37") + ("tests/test_factorization.py",),
+           "the sign of the two-view depths (and so the eight-point cheirality test)"),
 )
 
 
-def _copy_tree(dst: Path) -> None:
+def snapshot(dst: Path) -> None:
+    """The tracked files as they are now in the working tree (taken once, so edits during a run do not leak in)."""
     files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
     for f in files:
         if f.startswith("tools/") or not (ROOT / f).exists():
             continue
         (dst / f).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / f, dst / f)
+
+
+SNAPSHOT: list[Path] = []
+
+
+def _copy_tree(dst: Path) -> None:
+    shutil.copytree(SNAPSHOT[0], dst, dirs_exist_ok=True)
 
 
 def _pytest(cwd: Path, args, timeout: int) -> tuple[bool, str]:
@@ -176,8 +186,11 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     todo = [mu for mu in CATALOGUE if not a.only or mu.id in a.only]
     t0 = time.perf_counter()
-    with ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
-        results = list(ex.map(lambda mu: run_mutant(mu, a.full_for_survivors, a.timeout), todo))
+    with tempfile.TemporaryDirectory(prefix="mut-base-") as base:
+        snapshot(Path(base))
+        SNAPSHOT[:] = [Path(base)]
+        with ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
+            results = list(ex.map(lambda mu: run_mutant(mu, a.full_for_survivors, a.timeout), todo))
     wall = time.perf_counter() - t0
     killed = sum(r["status"] == "killed" for r in results)
     lines = [f"# Mutation run", "", f"`python tools/mutation.py --jobs {a.jobs}`: {killed} of {len(results)} mutants "
