@@ -9,6 +9,7 @@ from theory.patterns import Pattern
 
 from .cases import rank_checks
 from .core import claim
+from .scenes import check_scene
 
 S = "degenerate"
 EXACT_SEEDS, FLOAT_SEEDS = (3, 4, 5), (61, 62, 63)
@@ -26,19 +27,10 @@ def _eps(e) -> str:
     return f"10^-{k}" if e.p == 1 and e.q == 10 ** k else str(e)
 
 
-def _strs(v):
-    return [str(e) for e in v]
-
-
-def _scene_record(sc, extra: dict) -> dict:
-    return {"R": {i: [_strs(c.R.row(k)) for k in range(3)] for i, c in sc.cams.items()},
-            "T": {i: _strs(c.T) for i, c in sc.cams.items()}, **extra}
-
-
 # ---------------------------------------------------------------- C30
 claim("C30", "sec51-generic", "Sec. 5.1", "rank M = 1 (case 2) means all points come from one 3-D point, all lines (at "
       "least 3) from one 3-D line, and the point lies on the line", "fails",
-      "counterexample (pattern plll, exact, recorded in the evidence): rank M = {lines_through_point[rank M]} with three "
+      "counterexample (pattern plll, exact, in the evidence and in scenes/C30.json): rank M = {lines_through_point[rank M]} with three "
       "lines l_2, l_3, l_4 through p whose planes have rank N_l = {lines_through_point[rank N_l]} (one 3-D line would "
       "give 2): they are not images of one 3-D line; with D_1 = x_1, rank 1 only says that the lines pass through p "
       "(Lemma 4). The same on {lines_through_point_float_scenes[cases]} float decisions", section=S)
@@ -59,7 +51,10 @@ def c30_cases(run, draw):
     run.note("rank M", r)
     run.note("rank N_l", rn)
     if draw.exact:
-        run.note("counterexample", _scene_record(sc, {"x1": _strs(sc.image(1)), "l": {i: _strs(v) for i, v in ls.items()}}))
+        run.note("scene", check_scene(sc.cams, [(1, "point", sc.image(1))] + [(i, "line", ls[i]) for i in (2, 3, 4)],
+                                      "C30: rank 1 (consistent) although l_2, l_3, l_4 are three different 3-D lines "
+                                      "through p (rank N_l = 3)"))
+        run.note("scene rank", r)
 
 
 rank_checks("C30", "lines-through-point", c30_cases, (300,), FLOAT_SEEDS, "rank of plll with lines through p, and of "
@@ -95,7 +90,7 @@ claim("C32", "sec52-lp", "Sec. 5.2", "rank M_lp = 2 generically; rank M_lp = 1 i
       "and l_1 by {lp_conditions[eps]}, or, for m >= 3, the point made finite); 'if' fails for m >= 3: with every R_i^-1 x_i "
       "parallel to d and orthogonal to l_1 and every R_i^-1 T_i orthogonal to l_1, the ranks are "
       "{lp_conditions[paper conditions only: ranks for m = 2..5]} for m = 2..5 unless the centres o_2..o_m also lie on "
-      "one line parallel to d (exact counterexample in the evidence); with that condition added the 'iff' holds in "
+      "one line parallel to d (exact counterexample in the evidence and in scenes/C32.json); with that condition added the 'iff' holds in "
       "every case ({lp_conditions[cases]} exact and {lp_conditions_float_scenes[cases]} float decisions)",
       sharper="rank M_lp = 1 iff the paper's conditions hold and the centres o_2..o_m lie on one line parallel to the "
               "images' common direction", section=S)
@@ -112,8 +107,11 @@ def c32_cases(run, draw):
         sc, l1 = cf.lp_rank_one(m, draw, centres_on_a_line=False)
         only.append(run.rank(f"paper's conditions only m={m}", M_lp, l1, cf.images_of(sc, m), sc.cams, paper=1,
                              sharper=1 if m == 2 else 2))
-        if m == 3 and draw.exact:
-            run.note("counterexample (m = 3)", _scene_record(sc, {"l1": _strs(l1), "d": _strs(sc.X[:3, :])}))
+        if m == 3 and draw.exact and "scene" not in run.notes:
+            run.note("scene", check_scene(sc.cams, [(1, "line", l1)] + [(i, "point", sc.image(i)) for i in (2, 3)],
+                                          "C32: the conditions of Sec. 5.2 hold (R_i^-1 x_i parallel and orthogonal to "
+                                          "l_1, R_i^-1 T_i orthogonal to l_1) and yet rank M_lp = 2, not 1"))
+            run.note("scene rank", only[-1])
         for eps in EPSILONS:
             run.note("eps", _eps(eps))
             sc, l1 = cf.lp_rank_one(m, draw, eps=eps)
@@ -149,8 +147,13 @@ def c33_cases(run, draw):
     sc, l1 = cf.lp_rank_one(4, draw, centres_on_a_line=False)
     sc.cams[5] = cf.camera_at(sp.Matrix([20, 1, 2]), draw)
     feats = {1: l1, 5: sc.coimage(5), **{i: sc.image(i) for i in (2, 3, 4)}}
-    run.note("paper conditions only", run.rank("the paper's conditions only", pattern_matrix, P, feats, sc.cams, None,
-                                               paper=1, sharper=2))
+    r = run.rank("the paper's conditions only", pattern_matrix, P, feats, sc.cams, None, paper=1, sharper=2)
+    run.note("paper conditions only", r)
+    if draw.exact and "scene" not in run.notes:
+        kinds = {1: "line", 5: "line", 2: "point", 3: "point", 4: "point"}
+        run.note("scene", check_scene(sc.cams, [(i, kinds[i], feats[i]) for i in range(1, 6)],
+                                      "C33: (59) under the conditions of Sec. 5.2 alone has rank 2, not 1"))
+        run.note("scene rank", r)
 
 
 rank_checks("C33", "fig10", c33_cases, EXACT_SEEDS, FLOAT_SEEDS, "rank of (59)", sharper=True)

@@ -23,6 +23,7 @@ from theory.symbols import Camera, line_coimage, point_image, reference_camera
 
 from .core import Evidence, check, claim
 from .numeric_tools import evaluation_rank
+from .scenes import check_scene
 
 S = "ideals"
 DPS = 50
@@ -171,7 +172,7 @@ def c08_numeric():
 claim("C09", "cor1-tri-implies-bi", "Cor. 1 (2)", "the trilinear equations (19) imply the bilinear (18) except when "
       "hat(x_i) T_i = hat(x_i) R_i x_1 = 0 (the point on the baseline o_1 o_i)", "refined",
       "the exception belongs to the other view: the trilinears of views (1, i, j) imply the bilinear (1, i) unless block j "
-      "vanishes (p on the baseline o_1 o_j). Exact counterexample (in the evidence): p on o_1 o_3 and an unrelated x_2, "
+      "vanishes (p on the baseline o_1 o_j). Exact counterexample (in the evidence and in scenes/C09.json): p on o_1 o_3 and an unrelated x_2, "
       "all nine (19) vanish ({exception_other_view[trilinears vanish]}) and (18) for views 1, 2 does not "
       "({exception_other_view[bilinear (1,2) values]}); as printed (block i zero) the exception is vacuous, since then "
       "(18) for (1, i) holds trivially. On float scenes: |(19)| at most {exception_float[max trilinear]:.0e}, |(18)| at "
@@ -214,16 +215,19 @@ def c09_exact():
         cases.append({"seed": s, "trilinears zero": all(t == 0 for t in tri), "bilinear zero": bil == 0,
                       "block 2 zero": all(e == 0 for e in M[:3, :]), "block 3 zero": all(e == 0 for e in M[3:, :])})
         values.append(str(bil))
-        record = record or {"x": {i: [str(v) for v in xs[i]] for i in xs},
-                            "R": {i: [[str(e) for e in c.R.row(k)] for k in range(3)] for i, c in sc.cams.items()},
-                            "T": {i: [str(e) for e in c.T] for i, c in sc.cams.items()}}
+        if record is None:
+            from theory.ranks import exact_rank
+            record = check_scene(sc.cams, [(i, "point", xs[i]) for i in (1, 2, 3)], "C09: p on the baseline o_1 o_3 "
+                                 "and an unrelated x_2: every trilinear (19) of views 1, 2, 3 vanishes, the bilinear (18) "
+                                 "of views 1, 2 does not, and rank M_p = 2 (inconsistent)")
+            scene_rank = exact_rank(M)
     own = cf.point_on_baseline(3, 906, view=2)
     Mo = M_p(cf.images_of(own, 3), own.cams)
     trivial = classical.bilinear(own.image(1), own.image(2), reference_camera().Pi, own.cams[2].Pi)[0] == 0
     return Evidence({"cases": cases, "trilinears vanish": "all zero" if all(c["trilinears zero"] for c in cases) else "no",
                      "bilinear (1,2) values": ", ".join(values),
                      "block 2 zero makes (18) trivial": trivial and all(e == 0 for e in Mo[:3, :]),
-                     "counterexample (seed 903)": record},
+                     "scene": record, "scene rank": scene_rank},
                     "p on the baseline o_1 o_3 with an unrelated x_2: the 9 trilinears of views (1,2,3) and the bilinear "
                     "(1,2), exactly; p on o_1 o_2 for the printed exception", "QQ", (903, 904, 905, 906))
 

@@ -26,10 +26,35 @@ def run_claim(c: Claim, exhaustive: bool = False, progress: Callable[[str], None
     return out
 
 
+def _scene(c: Claim, outcomes: list[Outcome]) -> dict | None:
+    """The configuration of a refuted or refined claim, as an ``mvrank check`` scene, with the rank it has."""
+    if c.verdict not in ("fails", "refined"):
+        return None
+    for o in outcomes:
+        n = o.evidence.numbers
+        if isinstance(n.get("scene"), dict):
+            return {"file": f"scenes/{c.id}.json", "rank": n.get("scene rank"), "document": n["scene"]}
+    return None
+
+
 def claim_row(c: Claim, outcomes: list[Outcome]) -> dict:
-    return {"id": c.id, "slug": c.slug, "ref": c.ref, "section": c.section, "statement": c.statement,
-            "sharper_statement": c.sharper, "verdict": c.verdict, "finding": c.render_finding(outcomes),
-            "checks": [o.as_dict() for o in outcomes]}
+    row = {"id": c.id, "slug": c.slug, "ref": c.ref, "section": c.section, "statement": c.statement,
+           "sharper_statement": c.sharper, "verdict": c.verdict, "finding": c.render_finding(outcomes),
+           "checks": [o.as_dict() for o in outcomes]}
+    sc = _scene(c, outcomes)
+    if sc:
+        row["scene"] = {"file": sc["file"], "rank": sc["rank"]}
+    return row
+
+
+def scene_files(rows: list[dict]) -> dict[str, str]:
+    """``{file name: JSON}`` of the scenes of the refuted and refined claims (``mvrank check`` reads them)."""
+    out = {}
+    for r in rows:
+        if "scene" in r:
+            doc = next(ch["numbers"]["scene"] for ch in r["checks"] if isinstance(ch["numbers"].get("scene"), dict))
+            out[r["scene"]["file"].split("/", 1)[1]] = json.dumps(doc, indent=1) + "\n"
+    return out
 
 
 def run_claims(ids=None, exhaustive: bool = False, progress=None) -> list[dict]:
@@ -43,7 +68,8 @@ def disagreements(rows: list[dict]) -> list[str]:
 
 
 def to_json(rows: list[dict]) -> str:
-    return json.dumps({"claims": rows}, indent=1, default=str, sort_keys=False) + "\n"
+    from mvrank.output import strict_json
+    return strict_json({"claims": rows}, indent=1, default=str) + "\n"
 
 
 def _yes(v) -> str:
@@ -68,6 +94,9 @@ def to_markdown(rows: list[dict]) -> str:
         if r["sharper_statement"]:
             out += [f"*Sharper statement.* {r['sharper_statement']}.", ""]
         out += [f"*Finding.* {r['finding']}.", ""]
+        if "scene" in r:
+            out += [f"*Configuration.* [`{r['scene']['file']}`]({r['scene']['file']}) (rank {r['scene']['rank']}): "
+                    f"`mvrank check docs/ledger/{r['scene']['file']}`.", ""]
         if r["checks"]:
             out += ["| check | kind | computed | paper's statement | sharper | arithmetic | seeds |", "|---|---|---|---|---|---|---|"]
             for ch in r["checks"]:

@@ -18,11 +18,13 @@ from theory import classical, proofs
 from theory.classify import block_of, classified, monomial_views
 from theory.matrices import M_p, N_p
 from theory.minors import minors, polynomial_ring, span_rank
+from theory.ranks import exact_rank
 from theory.scenes import random_cameras
 from theory.symbols import hat, point_image, reference_camera
 
 from .cases import rank_checks
 from .core import Evidence, check, claim
+from .scenes import check_scene
 from .numeric_tools import det_values, evaluation_rank, identity_steps, no_failures, relative_spread
 
 S = "points"
@@ -135,7 +137,7 @@ rank_checks("C04", "rank-relation", c04_cases, EXACT_SEEDS, FLOAT_SEEDS, "ranks 
 claim("C05", "comment1-depth", "Comment 1", "when rank M_p = 1, its kernel is spanned by [lambda_1, 1]^T", "refined",
       "for finite points M_p [lambda_1, 1] = 0 exactly with x_1 normalised ({kernel[finite cases]} cases) and the float "
       "null vector's ratio equals lambda_1 to {null_vector_float_scenes[max ratio error]:.0e}; for a point at infinity "
-      "X = [X; 0] the kernel is {kernel[kernel at infinity]}, not of the form [lambda_1, 1]: the comment needs p finite",
+      "X = [X; 0] (scenes/C05.json) the kernel is {kernel[kernel at infinity]}, not of the form [lambda_1, 1]: the comment needs p finite",
       sharper="for a finite point the kernel is [lambda_1, 1]; for a point at infinity it is [1, 0]", section=S)
 
 _C05_PAPER = lambda n: n["finite ok"] and n["infinite of form [lambda, 1]"]  # noqa: E731
@@ -144,7 +146,7 @@ _C05_SHARPER = lambda n: n["finite ok"] and n["infinite is [1, 0]"]  # noqa: E73
 
 @check("C05", "kernel", "exact", paper=_C05_PAPER, sharper=_C05_SHARPER)
 def c05_exact():
-    finite, infinite, n = True, [], 0
+    finite, infinite, n, scene, scene_rank = True, [], 0, None, None
     for m in (2, 3, 4):
         for s in EXACT_SEEDS:
             sc = cf.generic_scene(m, 40 * m + s)
@@ -158,10 +160,14 @@ def c05_exact():
             xi[1] = sc.X[:3, :] / sc.X[2]
             (k,) = M_p(xi, sc.cams).nullspace()
             infinite.append([str(v) for v in k / (k[0] if k[0] != 0 else k[1])])
+            if m == 3 and scene is None:
+                scene_rank = exact_rank(M_p(xi, sc.cams))
+                scene = check_scene(sc.cams, [(i, "point", xi[i]) for i in (1, 2, 3)], "C05: a point at infinity "
+                                    "(X = [X; 0]): rank M_p = 1 and its kernel is [1, 0], not [lambda_1, 1]")
     kinds = sorted({tuple(k) for k in infinite})
     return Evidence({"finite cases": n, "finite ok": finite, "kernel at infinity": "[" + "; ".join(
         "[" + ", ".join(k) + "]" for k in kinds) + "]", "infinite of form [lambda, 1]": all(k[1] != "0" for k in infinite),
-        "infinite is [1, 0]": all(k == ["1", "0"] for k in infinite)},
+        "infinite is [1, 0]": all(k == ["1", "0"] for k in infinite), "scene": scene, "scene rank": scene_rank},
         "exact kernel of M_p, finite points (x_1 normalised, lambda_1 = Z) and points at infinity", "QQ", EXACT_SEEDS)
 
 

@@ -1,17 +1,29 @@
-"""``mvrank``: constraint tables, the claims ledger, and consistency checks of a user's features.
+"""mvrank: constraint tables, the claims ledger, consistency checks of a user's features, the precision study and
+the Section 7 experiment, for 'Rank Conditions on the Multiple-View Matrix' (Ma, Huang, Vidal, Kosecka, Sastry 2004).
 
-Every error a user can cause is reported as one line ``mvrank: error: ...`` with exit status 2.
+Every error a user can cause is reported as one line ``mvrank: error: ...`` with exit status 2, before any work
+starts; Ctrl-C stops every command (worker processes included) with exit status 130 and leaves output files as
+they were.
 """
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-TABLE_VIEWS = (2, 6)
+from . import limits as L
+
+COMMANDS = {
+    "tables": "constraint tables of every instance of the multiple-view matrix",
+    "verify": "run every claim's checks and write the ledger",
+    "check": "is a set of mixed features consistent? which degeneracy explains a rank drop?",
+    "precision": "the precision study: float64 against mpmath 30/50/100 digits near degeneracies",
+    "simulate": "the Section 7 experiment: Algorithm 1, points only against mixed features, under noise",
+}
 
 
 class UsageError(Exception):
@@ -30,8 +42,25 @@ def _version() -> str:
         return "0+unknown"
 
 
+def _progress(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _int_in(name: str, lo: int, hi: int):
+    def conv(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} takes a whole number from {lo} to {hi} (got {text!r})") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{name} takes a whole number from {lo} to {hi} (got {v})")
+        return v
+    return conv
+
+
 def parse_views(text: str) -> tuple[int, ...]:
-    """``3``, ``2..5`` or ``2,4``."""
+    """``3``, ``2..5`` or ``2,4``, each within :data:`mvrank.limits.TABLE_VIEWS`."""
+    lo, hi = L.TABLE_VIEWS
     try:
         if ".." in text:
             a, b = text.split("..")
@@ -39,107 +68,156 @@ def parse_views(text: str) -> tuple[int, ...]:
         else:
             views = tuple(int(v) for v in text.split(","))
     except ValueError:
-        raise UsageError(f"--views: expected N, A..B or A,B,... (got {text!r})") from None
+        raise UsageError(f"--views: expected N, A..B or A,B,... with {lo} <= N <= {hi} (got {text!r})") from None
     if not views:
         raise UsageError(f"--views: empty range {text!r}")
-    lo, hi = TABLE_VIEWS
     bad = [v for v in views if not lo <= v <= hi]
     if bad:
         raise UsageError(f"--views: a multiple-view matrix needs at least {lo} views and tables go up to {hi} (got {bad[0]})")
     return views
 
 
-def _progress(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
+def _out_dir(args, complete: bool) -> Path:
+    """Validate ``--out`` before any work (and the partial-over-complete rule)."""
+    from .output import check_out_dir, guard_complete_run
+    out = Path(args.out)
+    check_out_dir(out)
+    guard_complete_run(out, complete, getattr(args, "force", False))
+    return out
+
+
+def _ignore_sigint() -> None:
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_pool(func, items, jobs: int):
+    """``func`` over ``items`` in ``jobs`` worker processes, results as they finish; Ctrl-C terminates the workers."""
+    if jobs == 1:
+        for it in items:
+            yield it, func(it)
+        return
+    import multiprocessing as mp
+    pool = mp.get_context("fork").Pool(jobs, initializer=_ignore_sigint)
+    try:
+        for it, res in pool.imap_unordered(_Indexed(func), items):
+            yield it, res
+        pool.close()
+    except BaseException:
+        pool.terminate()
+        raise
+    finally:
+        pool.join()
+
+
+class _Indexed:
+    def __init__(self, func):
+        self.func = func
+
+    def __call__(self, item):
+        return item, self.func(item)
+
+
+def _table_specs(args):
+    from theory.patterns import Pattern, PatternError
+    from theory.tables import InstanceSpec, default_specs
+    views = parse_views(args.views) if args.views is not None else None
+    if args.patterns is None:
+        return default_specs(views or L.TABLE_DEFAULT_VIEWS), views is None
+    names = [p for chunk in args.patterns for p in chunk.split(",")]
+    if not names or any(not p.strip() for p in names):
+        raise UsageError("--patterns: empty pattern (give e.g. ppp lpp pll+plane, or m3-corner, m2-coplanar, m3-coplanar)")
+    specs = []
+    lo, hi = L.TABLE_VIEWS
+    for p in names:
+        if p in L.SPECIAL_INSTANCES:
+            m, kind = int(p[1]), p.split("-", 1)[1]
+            spec = InstanceSpec(m, kind)
+        else:
+            try:
+                P = Pattern.parse(p)
+            except PatternError as e:
+                raise UsageError(f"{e} (or one of {', '.join(L.SPECIAL_INSTANCES)})") from None
+            if not lo <= P.views <= hi:
+                raise UsageError(f"pattern {P} has {P.views} views; tables go from {lo} to {hi} views")
+            spec = InstanceSpec(P.views, "pattern", str(P))
+        if views and spec.views not in views:
+            raise UsageError(f"pattern {p} has {spec.views} views but --views is {args.views}")
+        if spec not in specs:
+            specs.append(spec)
+    return specs, False
 
 
 def cmd_tables(args) -> int:
     import sympy
 
-    from theory.patterns import Pattern, PatternError
     from theory.table_writers import EXTENSIONS, WRITERS
-    from theory.tables import build_instance, classification_note, default_specs
-
-    views = parse_views(args.views) if args.views else None
-    patterns = None
-    if args.patterns:
-        patterns = [p for chunk in args.patterns for p in chunk.split(",") if p]
-        try:
-            parsed = [Pattern.parse(p) for p in patterns]
-        except PatternError as e:
-            raise UsageError(str(e)) from None
-        for p in parsed:
-            if views and p.views not in views:
-                raise UsageError(f"pattern {p!s} has {p.views} views but --views is {args.views}")
-        views = views or tuple(sorted({p.views for p in parsed}))
-    views = views or (2, 3, 4)
+    from theory.tables import build_instance, classification_note
+    from .output import manifest, write_atomically
+    specs, complete = _table_specs(args)
     formats = list(WRITERS) if args.format == "all" else [args.format]
-    specs = default_specs(views, patterns)
-    t0 = time.perf_counter()
+    if args.out == "-" and len(formats) != 1:
+        raise UsageError("--out - (standard output) needs a single --format")
+    out = None if args.out == "-" else _out_dir(args, complete)
+    t0, cpu0 = time.perf_counter(), time.process_time()
     results = {}
-    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        futures = {pool.submit(build_instance, s): s for s in specs}
-        done = 0
-        for fut in as_completed(futures):
-            s = futures[fut]
-            results[s] = fut.result()
-            done += 1
-            t = results[s]["timing"]
-            _progress(f"[{done}/{len(specs)}] {s.id}: {results[s]['record']['counts']['minors']} minor(s) "
-                      f"({sum(t.values()):.1f} s: minors {t['minors']:.1f}, classification {t['classification']:.1f})")
+    for done, (s, res) in enumerate(_run_pool(build_instance, specs, args.jobs), start=1):
+        results[s] = res
+        t = res["timing"]
+        _progress(f"[{done}/{len(specs)}] {s.id}: {res['record']['counts']['minors']} minor(s) "
+                  f"({sum(t.values()):.1f} s CPU: minors {t['minors']:.1f}, classification {t['classification']:.1f})")
     records = [results[s]["record"] for s in specs]
     command = "mvrank tables" + (f" --views {args.views}" if args.views else "") + \
-        (f" --patterns {' '.join(patterns)}" if patterns else "") + (f" --format {args.format}" if args.format != "all" else "")
+        (f" --patterns {' '.join(args.patterns)}" if args.patterns else "") + \
+        (f" --format {args.format}" if args.format != "all" else "")
     doc = {"mvrank_version": _version(), "sympy_version": sympy.__version__, "command": command,
            "classification": classification_note(), "instances": records}
-    out = Path(args.out)
-    if args.out == "-":
-        if len(formats) != 1:
-            raise UsageError("--out - (standard output) needs a single --format")
+    if out is None:
         sys.stdout.write(WRITERS[formats[0]](doc))
     else:
-        from .output import write_atomically
-        write_atomically({out / f"tables.{EXTENSIONS[f]}": WRITERS[f](doc) for f in formats})
-        _progress(f"wrote {', '.join(str(out / f'tables.{EXTENSIONS[f]}') for f in formats)}")
-    total = {k: sum(results[s]["timing"][k] for s in specs) for k in ("matrix_and_generic_rank", "minors", "classification")}
-    _progress(f"{len(specs)} instances in {time.perf_counter() - t0:.1f} s wall with {args.jobs} job(s); CPU time by stage: "
-              + ", ".join(f"{k} {v:.1f} s" for k, v in total.items()))
+        files = {out / f"tables.{EXTENSIONS[f]}": WRITERS[f](doc) for f in formats}
+        write_atomically({**files, out / "mvrank-run.json": manifest(command, complete)})
+        _progress(f"wrote {', '.join(str(p) for p in files)}")
+    cpu = {k: sum(results[s]["timing"][k] for s in specs) for k in ("matrix_and_generic_rank", "minors", "classification")}
+    _progress(f"{len(specs)} instances in {time.perf_counter() - t0:.1f} s wall with {args.jobs} job(s); CPU seconds by "
+              "stage (summed over the worker processes): " + ", ".join(f"{k} {v:.1f}" for k, v in cpu.items())
+              + f"; main process {time.process_time() - cpu0:.1f}")
     return 0
 
 
 def cmd_check(args) -> int:
-    import json as _json
-
     from numeric.user_check import SceneError, analyse, parse_scene, render
+    from .output import strict_json
     path = Path(args.scene)
+    lo, hi = L.DPS
+    if not lo <= args.dps <= hi:
+        raise UsageError(f"--dps must be between {lo} and {hi} (got {args.dps})")
+    if args.tol is not None and not 0 < args.tol < 1:
+        raise UsageError(f"--tol is a relative tolerance in (0, 1) (got {args.tol})")
     try:
+        if path.stat().st_size > L.CHECK_MAX_FILE_BYTES:
+            raise UsageError(f"{args.scene}: larger than {L.CHECK_MAX_FILE_BYTES} bytes")
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise UsageError(f"{args.scene}: no such file") from None
     except (OSError, UnicodeDecodeError) as e:
         raise UsageError(f"{args.scene}: cannot read ({e.__class__.__name__})") from None
-    if args.dps < 15 or args.dps > 1000:
-        raise UsageError(f"--dps must be between 15 and 1000 (got {args.dps})")
-    if args.tol is not None and not 0 < args.tol < 1:
-        raise UsageError(f"--tol is a relative tolerance in (0, 1) (got {args.tol})")
     try:
         res = analyse(parse_scene(text, path.name), args.dps, args.tol)
     except SceneError as e:
         raise UsageError(str(e)) from None
-    sys.stdout.write(_json.dumps(res, indent=1) + "\n" if args.json else render(res, path.name))
+    sys.stdout.write(strict_json(res, indent=1) + "\n" if args.json else render(res, path.name))
     return 0 if res["consistent"] else 1
 
 
 def cmd_precision(args) -> int:
-    import json as _json
-
     from numeric import precision as prec
-    from .output import write_atomically
-    if not 1 <= args.max_k <= 300:
-        raise UsageError(f"--max-k must be between 1 and 300 (got {args.max_k})")
+    from .output import manifest, strict_json, write_atomically
+    out = _out_dir(args, args.max_k == 110)
     doc = prec.study(args.max_k, _progress)
-    out = Path(args.out)
-    write_atomically({out / "precision.md": prec.to_markdown(doc), out / "precision.json": _json.dumps(doc, indent=1) + "\n"})
+    files = {out / "precision.md": prec.to_markdown(doc), out / "precision.json": strict_json(doc, indent=1) + "\n",
+             out / "mvrank-run.json": manifest(f"mvrank precision --max-k {args.max_k}", args.max_k == 110)}
+    write_atomically(files)
     try:
         prec.plot(doc, out / "precision.png")
         _progress(f"wrote {out / 'precision.md'}, {out / 'precision.json'}, {out / 'precision.png'}")
@@ -150,17 +228,22 @@ def cmd_precision(args) -> int:
 
 def cmd_verify(args) -> int:
     from claims import load_all
-    from claims.ledger import disagreements, run_claims, to_json, to_markdown
-    from .output import write_atomically
+    from claims.ledger import disagreements, run_claims, scene_files, to_json, to_markdown
+    from .output import manifest, write_atomically
     claims = load_all()
     wanted = set(args.claims or [])
     unknown = wanted - set(claims)
     if unknown:
         raise UsageError(f"unknown claim id(s): {', '.join(sorted(unknown))} (ids are {min(claims)}..{max(claims)})")
+    complete = not wanted or wanted == set(claims)
+    out = _out_dir(args, complete)
     t0 = time.perf_counter()
     rows = run_claims(wanted, args.exhaustive, _progress)
-    out = Path(args.out)
-    write_atomically({out / "ledger.md": to_markdown(rows), out / "ledger.json": to_json(rows)})
+    command = "mvrank verify" + (" " + " ".join(sorted(wanted)) if wanted else "") + (" --exhaustive" if args.exhaustive else "")
+    files = {out / "ledger.md": to_markdown(rows), out / "ledger.json": to_json(rows),
+             out / "mvrank-run.json": manifest(command, complete)}
+    files.update({out / "scenes" / name: text for name, text in scene_files(rows).items()})
+    write_atomically(files)
     _progress(f"wrote {out / 'ledger.md'}, {out / 'ledger.json'}: {len(rows)} claims in {time.perf_counter() - t0:.1f} s")
     bad = disagreements(rows)
     if bad:
@@ -170,77 +253,114 @@ def cmd_verify(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    import json as _json
-
     from numeric import simulation
-    from .output import write_atomically
+    from .output import manifest, strict_json, write_atomically
+    lo, hi = L.SIM_LEVELS_PX
     try:
-        levels = tuple(float(v) for v in args.levels.split(","))
+        levels = tuple(float(v) for v in args.levels.split(",") if v.strip())
     except ValueError:
         raise UsageError(f"--levels: expected comma-separated pixel values (got {args.levels!r})") from None
-    if any(v < 0 or v > 50 for v in levels) or not levels:
-        raise UsageError("--levels: pixel noise levels must be between 0 and 50")
-    if not 1 <= args.trials <= 100000:
-        raise UsageError(f"--trials must be between 1 and 100000 (got {args.trials})")
+    if not levels or any(not math.isfinite(v) or not lo <= v <= hi for v in levels):
+        raise UsageError(f"--levels: pixel noise levels must be finite numbers from {lo:g} to {hi:g} (got {args.levels!r})")
+    out = _out_dir(args, True)
     doc = simulation.run(levels, args.trials, args.seed, progress=_progress)
     doc["mixed_lower_error"] = simulation.mixed_better(doc)
-    rows = ["| noise (px) | features | " + " | ".join(next(iter(doc["mean_errors"].values()))["mixed"]) + " |",
-            "|---|---|" + "---|" * len(next(iter(doc["mean_errors"].values()))["mixed"])]
+    first = next(iter(doc["mean_errors"].values()))["mixed"]
+    rows = ["| noise (px) | features | " + " | ".join(first) + " |", "|---|---|" + "---|" * len(first)]
     for px, row in doc["mean_errors"].items():
         for lab, errs in row.items():
             rows.append(f"| {px} | {lab} | " + " | ".join(f"{v:.4g}" for v in errs.values()) + " |")
-    md = (f"# Section 7 experiment\n\nmvrank simulate --trials {args.trials} --levels {args.levels} --seed {args.seed}: "
-          "mean errors (degrees; structure in percent) of Algorithm 1 on the four-cube scene.\n\n" + "\n".join(rows) + "\n")
-    out = Path(args.out)
-    write_atomically({out / "simulation.md": md, out / "simulation.json": _json.dumps(doc, indent=1) + "\n"})
+    command = f"mvrank simulate --trials {args.trials} --levels {args.levels} --seed {args.seed}"
+    md = (f"# Section 7 experiment\n\n{command}: mean errors (degrees; structure in percent) of Algorithm 1 on the "
+          "four-cube scene.\n\n" + "\n".join(rows) + "\n")
+    write_atomically({out / "simulation.md": md, out / "simulation.json": strict_json(doc, indent=1) + "\n",
+                      out / "mvrank-run.json": manifest(command, True)})
     _progress(f"wrote {out / 'simulation.md'}, {out / 'simulation.json'}")
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="mvrank", description=__doc__.splitlines()[0])
+    p = _Parser(prog="mvrank", description=__doc__.split("\n\n")[0].replace("\n", " "),
+                epilog="Run 'mvrank COMMAND --help' for a command's options.")
     p.add_argument("--version", action="version", version=f"mvrank {_version()}")
-    sub = p.add_subparsers(dest="command", parser_class=_Parser)
-    t = sub.add_parser("tables", help="constraint tables of every instance of the multiple-view matrix")
-    t.add_argument("--views", help="views: N, A..B or A,B (default 2..4)")
-    t.add_argument("--patterns", nargs="+", help="patterns such as ppp lpp pll+plane (first letter is D_1)")
-    t.add_argument("--format", choices=["md", "tex", "csv", "json", "all"], default="all")
-    t.add_argument("--out", default="mvrank-out/tables", help="output directory, or - for standard output")
-    t.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
+    jobs = _int_in("--jobs", *L.JOBS)
+    lo, hi = L.TABLE_VIEWS
+
+    t = sub.add_parser("tables", help=COMMANDS["tables"], description=COMMANDS["tables"])
+    t.add_argument("--views", help=f"views: N, A..B or A,B with {lo} <= N <= {hi} (default: 2..4)")
+    t.add_argument("--patterns", nargs="+", help="patterns such as ppp lpp pll+plane (one letter a view, p or l; the "
+                   f"first is D_1), or the special instances {', '.join(L.SPECIAL_INSTANCES)} (default: every pattern of "
+                   "the views, with and without the plane row, and the special instances)")
+    t.add_argument("--format", choices=["md", "tex", "csv", "json", "all"], default="all",
+                   help="which files to write (default: all four)")
+    t.add_argument("--out", default="mvrank-out/tables", help="output directory, or - for standard output with one "
+                   "--format (default: mvrank-out/tables)")
+    t.add_argument("--jobs", type=jobs, default=2, help=f"worker processes, {L.JOBS[0]}..{L.JOBS[1]} (default: 2)")
+    t.add_argument("--force", action="store_true", help="let a partial run (--views/--patterns) replace a complete one")
     t.set_defaults(func=cmd_tables)
-    c = sub.add_parser("check", help="is a set of mixed features consistent? which degeneracy explains a rank drop?")
-    c.add_argument("scene", help="scene JSON (format in the README; examples in examples/)")
-    c.add_argument("--dps", type=int, default=50, help="mpmath digits for the SVD (default 50)")
-    c.add_argument("--tol", type=float, help="relative singular-value tolerance for measured (noisy) data")
-    c.add_argument("--json", action="store_true", help="machine-readable output")
-    c.set_defaults(func=cmd_check)
-    pr = sub.add_parser("precision", help="the precision study: float64 vs mpmath 30/50/100 digits near degeneracies")
-    pr.add_argument("--out", default="mvrank-out/precision", help="output directory (default mvrank-out/precision)")
-    pr.add_argument("--max-k", type=int, default=110, help="eps runs over 10^-1 .. 10^-max_k (default 110)")
-    pr.set_defaults(func=cmd_precision)
-    v = sub.add_parser("verify", help="run every claim's checks and write the ledger")
-    v.add_argument("claims", nargs="*", help="claim ids (default: all)")
-    v.add_argument("--out", default="mvrank-out/ledger", help="output directory (default mvrank-out/ledger)")
+
+    v = sub.add_parser("verify", help=COMMANDS["verify"], description=COMMANDS["verify"])
+    v.add_argument("claims", nargs="*", help="claim ids such as C08 (default: all)")
+    v.add_argument("--out", default="mvrank-out/ledger", help="output directory (default: mvrank-out/ledger)")
     v.add_argument("--exhaustive", action="store_true", help="also run the exhaustive checks")
+    v.add_argument("--force", action="store_true", help="let a run of some claims replace a ledger of all of them")
     v.set_defaults(func=cmd_verify)
-    sm = sub.add_parser("simulate", help="the Section 7 experiment: Algorithm 1, points only vs mixed, under noise")
-    sm.add_argument("--trials", type=int, default=50, help="trials per noise level (the paper: 1000)")
-    sm.add_argument("--levels", default="0,1,2,3,4,5", help="point noise in pixels; lines get level/5 degrees")
-    sm.add_argument("--seed", type=int, default=7)
-    sm.add_argument("--out", default="mvrank-out/simulation")
+
+    c = sub.add_parser("check", help=COMMANDS["check"], description=COMMANDS["check"])
+    c.add_argument("scene", help="scene JSON (format in the README; examples in examples/)")
+    c.add_argument("--dps", type=int, default=50, help=f"mpmath digits for the SVD, {L.DPS[0]}..{L.DPS[1]} (default: 50)")
+    c.add_argument("--tol", type=float, help="relative singular-value tolerance for measured (noisy) data "
+                   "(default: the rule for exact data)")
+    c.add_argument("--json", action="store_true", help="machine-readable output (strict JSON)")
+    c.set_defaults(func=cmd_check)
+
+    pr = sub.add_parser("precision", help=COMMANDS["precision"], description=COMMANDS["precision"])
+    pr.add_argument("--out", default="mvrank-out/precision", help="output directory (default: mvrank-out/precision)")
+    pr.add_argument("--max-k", type=_int_in("--max-k", *L.PRECISION_MAX_K), default=110,
+                    help=f"eps runs over 10^-1 .. 10^-max_k, {L.PRECISION_MAX_K[0]}..{L.PRECISION_MAX_K[1]} (default: 110)")
+    pr.add_argument("--force", action="store_true", help="let a shorter run replace a complete one")
+    pr.set_defaults(func=cmd_precision)
+
+    sm = sub.add_parser("simulate", help=COMMANDS["simulate"], description=COMMANDS["simulate"])
+    sm.add_argument("--trials", type=_int_in("--trials", *L.SIM_TRIALS), default=50,
+                    help=f"trials per noise level, {L.SIM_TRIALS[0]}..{L.SIM_TRIALS[1]} (default: 50; the paper: 1000)")
+    sm.add_argument("--levels", default="0,1,2,3,4,5", help="point noise in pixels, comma-separated, "
+                    f"{L.SIM_LEVELS_PX[0]:g}..{L.SIM_LEVELS_PX[1]:g}; lines get level/5 degrees (default: 0,1,2,3,4,5)")
+    sm.add_argument("--seed", type=_int_in("--seed", *L.SIM_SEED), default=7,
+                    help=f"seed of the noise, {L.SIM_SEED[0]}..{L.SIM_SEED[1]} (default: 7)")
+    sm.add_argument("--out", default="mvrank-out/simulation", help="output directory (default: mvrank-out/simulation)")
     sm.set_defaults(func=cmd_simulate)
     return p
 
 
+def short_usage() -> str:
+    width = max(map(len, COMMANDS))
+    return ("usage: mvrank COMMAND [options]   (mvrank COMMAND --help for the options)\ncommands:\n"
+            + "\n".join(f"  {k:<{width}}  {v}" for k, v in COMMANDS.items()) + "\n")
+
+
+def _pin_blas_threads() -> None:
+    """One BLAS thread per process (set before numpy loads; inherited by worker processes): parallelism is --jobs."""
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+
+
 def main(argv: list[str] | None = None) -> int:
+    from .output import OutputError
+    _pin_blas_threads()
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv:
+        sys.stderr.write(short_usage())
+        return 2
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
-            parser.print_help()
+            sys.stderr.write(short_usage())
             return 2
         return args.func(args)
-    except UsageError as e:
+    except (UsageError, OutputError) as e:
         print(f"mvrank: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -248,5 +368,14 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
+def entry() -> None:
+    """The console script: exit with main's status (a second Ctrl-C during shutdown is ignored)."""
+    import signal
+    code = main()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.stdout.flush()
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -1,15 +1,54 @@
-"""Writing output files atomically: all files of a run appear together or not at all."""
+"""Output targets and files: validated before any work, written atomically, strict JSON.
+
+* :func:`check_out_dir` — an output directory is refused at once (one line, exit 2) when it is an existing file, lies
+  under a file, or cannot be created or written; nothing is created by the check itself.
+* :func:`write_atomically` — all files of a run appear together or not at all; a write that fails (e.g. a full disk)
+  leaves the previous files in place.
+* :func:`strict_json` — JSON without ``NaN`` or ``Infinity`` (``allow_nan=False``): a non-finite float, e.g. a gap
+  with ``sigma_{r+1} = 0``, is written as ``null``.
+* :func:`guard_complete_run` — a partial run (a selection of claims or instances) does not silently replace a
+  complete run in the same directory: it is refused unless ``--force`` is given. Each run records what it was in
+  ``mvrank-run.json`` beside its outputs.
+"""
 from __future__ import annotations
 
+import json
+import math
 import os
 import tempfile
 from pathlib import Path
+
+MANIFEST = "mvrank-run.json"
+
+
+class OutputError(Exception):
+    """An output target that cannot be used; the message says which and why."""
 
 
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def check_out_dir(path: Path) -> None:
+    """Raise :class:`OutputError` unless ``path`` is (or can be created as) a writable directory."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"--out {path}: exists and is not a directory")
+    probe = p
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if not probe.is_dir():
+        raise OutputError(f"--out {path}: {probe} is not a directory")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".mvrank-probe.", dir=probe)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as e:
+        raise OutputError(f"--out {path}: cannot write in {probe} ({e.strerror or e.__class__.__name__})") from None
 
 
 def write_atomically(files: dict[Path, str]) -> None:
@@ -19,13 +58,48 @@ def write_atomically(files: dict[Path, str]) -> None:
         for path, text in files.items():
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+            staged.append((tmp, path))
             with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
                 fh.write(text)
-            staged.append((tmp, path))
             os.chmod(tmp, 0o666 & ~_umask())
         for tmp, path in staged:
             os.replace(tmp, path)
+    except OSError as e:
+        raise OutputError(f"cannot write {path}: {e.strerror or e.__class__.__name__}") from None
     finally:
         for tmp, _ in staged:
             if os.path.exists(tmp):
                 os.unlink(tmp)
+
+
+def _finite(obj):
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def strict_json(obj, **kw) -> str:
+    """``json.dumps`` with non-finite floats as ``null`` and ``allow_nan=False`` (so nothing else slips through)."""
+    return json.dumps(_finite(obj), allow_nan=False, **kw)
+
+
+def manifest(command: str, complete: bool) -> str:
+    return strict_json({"command": command, "complete": complete}, indent=1) + "\n"
+
+
+def guard_complete_run(out: Path, complete: bool, force: bool) -> None:
+    """Refuse a partial run into a directory that holds a complete run, unless ``force``."""
+    f = Path(out) / MANIFEST
+    if complete or force or not f.exists():
+        return
+    try:
+        prev = json.loads(f.read_text())
+    except (OSError, ValueError):
+        return
+    if prev.get("complete"):
+        raise OutputError(f"--out {out} holds a complete run ({prev.get('command')!r}); this partial run would replace "
+                          "it: choose another --out, or pass --force")

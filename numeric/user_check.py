@@ -12,11 +12,17 @@ Cameras need not have Pi_1 = [I, 0]: the scene is moved into view 1's frame (Pi_
 The features are taken to be images of one point p and coimages of lines through it (case 2 of Theorem 1
 needs no more), so M is (50) with D_1 = x_1 (or hat(l_1) if view 1 has only a line), every other view
 contributing hat(x_i) and one row l_i^T per line, and the plane row (53) if a plane is given.
+
+Images and coimages are defined up to scale, so each point and line is scaled exactly to max |component| = 1 and
+each row block of M (one view's rows, and the plane row) to max |entry| = 1 before the rank is decided: the verdict
+does not depend on how a homogeneous vector was written. Limits (``mvrank.limits``): cameras, features per view,
+characters and decimal exponent of one number, nesting depth; unknown keys are refused by name.
 """
 from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -28,21 +34,54 @@ from theory.symbols import Camera, hat
 
 from .ranks import SAFETY_DIGITS, numerical_rank
 
+_EXPONENT = re.compile(r"[eE]([+-]?\d+)$")
+KEYS = {"scene": {"cameras", "features", "plane", "comment"}, "camera": {"R", "T", "comment"},
+        "feature": {"view", "point", "line", "comment"}}
+NORMALISATION = ("each point and line scaled to max |component| = 1 and each row block of M to max |entry| = 1 "
+                 "(images and coimages are defined up to scale)")
+
+
+def _limits():
+    from mvrank import limits
+    return limits
+
+
+class _Num(str):
+    """A JSON number kept as the text it was written as (read exactly, never through a float)."""
+
 
 class SceneError(ValueError):
     """Bad input: the message says what is wrong and where."""
 
 
 def _number(v, where: str) -> sp.Rational:
+    lim = _limits()
     if isinstance(v, bool) or not isinstance(v, (int, float, str)):
-        raise SceneError(f"{where}: expected a number, got {json.dumps(v)}")
+        raise SceneError(f"{where}: expected a number, got {json.dumps(v)[:40]}")
     if isinstance(v, float) and not math.isfinite(v):
         raise SceneError(f"{where}: {v} is not a finite number")
+    text = v.strip() if isinstance(v, str) else str(v)
+    if len(text) > lim.CHECK_MAX_NUMBER_CHARS:
+        raise SceneError(f"{where}: a number of {len(text)} characters (at most {lim.CHECK_MAX_NUMBER_CHARS})")
+    e = _EXPONENT.search(text)
+    if e and abs(int(e.group(1))) > lim.CHECK_MAX_EXPONENT:
+        raise SceneError(f"{where}: exponent {e.group(1)} is out of range (at most 10^±{lim.CHECK_MAX_EXPONENT})")
     try:
-        f = Fraction(str(v)) if not isinstance(v, str) else Fraction(v.strip())
+        f = Fraction(text)
     except (ValueError, ZeroDivisionError):
-        raise SceneError(f"{where}: {json.dumps(v)} is not a number (use e.g. 0.25 or \"1/4\")") from None
+        raise SceneError(f"{where}: {json.dumps(str(v))[:40]} is not a number (use e.g. 0.25 or \"1/4\")") from None
     return sp.Rational(f.numerator, f.denominator)
+
+
+def _unknown_keys(obj: dict, kind: str, where: str) -> None:
+    extra = sorted(set(obj) - KEYS[kind])
+    if extra:
+        raise SceneError(f"{where}: unknown key {extra[0]!r} (a {kind} has {', '.join(sorted(KEYS[kind]))})")
+
+
+def _unit(v: sp.Matrix) -> sp.Matrix:
+    """``v`` scaled exactly to max |component| = 1 (a homogeneous vector is defined up to scale)."""
+    return v / max(abs(e) for e in v)
 
 
 def _vector(v, n: int, where: str, nonzero: bool = True) -> sp.Matrix:
@@ -77,20 +116,30 @@ class UserScene:
 def parse_scene(text: str, name: str = "scene") -> UserScene:
     def reject_constant(c):
         raise SceneError(f"{name}: {c} is not a finite number")
+    lim = _limits()
     try:
-        data = json.loads(text, parse_constant=reject_constant)
+        data = json.loads(text, parse_constant=reject_constant, parse_float=_Num, parse_int=_Num)
     except json.JSONDecodeError as e:
         raise SceneError(f"{name}: not valid JSON: {e.msg} (line {e.lineno}, column {e.colno})") from None
+    except RecursionError:
+        raise SceneError(f"{name}: JSON nested too deeply (at most {lim.CHECK_MAX_NESTING} levels)") from None
+    if _depth(data) > lim.CHECK_MAX_NESTING:
+        raise SceneError(f"{name}: JSON nested too deeply (at most {lim.CHECK_MAX_NESTING} levels)")
     if not isinstance(data, dict):
         raise SceneError(f"{name}: expected a JSON object with 'cameras' and 'features'")
+    _unknown_keys(data, "scene", name)
     cams_in = _field(data, "cameras", name)
     if not isinstance(cams_in, list):
         raise SceneError(f"{name}: 'cameras' must be a list (one camera per view)")
     if len(cams_in) < 2:
         raise SceneError(f"{name}: a rank condition needs at least 2 views (got {len(cams_in)} camera(s))")
+    if len(cams_in) > lim.CHECK_MAX_VIEWS:
+        raise SceneError(f"{name}: {len(cams_in)} cameras; mvrank check takes at most {lim.CHECK_MAX_VIEWS} views")
     raw = []
     for k, c in enumerate(cams_in):
         where = f"cameras[{k}]"
+        if isinstance(c, dict):
+            _unknown_keys(c, "camera", where)
         Rv = _field(c, "R", where)
         if not isinstance(Rv, list) or len(Rv) != 3:
             raise SceneError(f"{where}.R: expected 3 rows of 3 numbers")
@@ -111,15 +160,22 @@ def parse_scene(text: str, name: str = "scene") -> UserScene:
     points, lines = {}, {}
     for k, f in enumerate(feats):
         where = f"features[{k}]"
+        if isinstance(f, dict):
+            _unknown_keys(f, "feature", where)
         view = _field(f, "view", where)
+        if isinstance(view, _Num) and view.isdigit():
+            view = int(view)
         if isinstance(view, bool) or not isinstance(view, int):
-            raise SceneError(f"{where}.view: expected a view number 1..{m}, got {json.dumps(view)}")
+            raise SceneError(f"{where}.view: expected a view number 1..{m}, got {json.dumps(view)[:40]}")
         if not 1 <= view <= m:
             raise SceneError(f"{where}.view = {view}, but there are {m} cameras (views 1..{m})")
         kinds = [key for key in ("point", "line") if key in f]
         if len(kinds) != 1:
             raise SceneError(f"{where}: give exactly one of 'point' or 'line'")
-        v = _vector(f[kinds[0]], 3, f"{where}.{kinds[0]}")
+        v = _unit(_vector(f[kinds[0]], 3, f"{where}.{kinds[0]}"))
+        if sum(1 for g in feats[:k + 1] if isinstance(g, dict) and g.get("view") == f.get("view")) > \
+                lim.CHECK_MAX_FEATURES_PER_VIEW:
+            raise SceneError(f"{where}: more than {lim.CHECK_MAX_FEATURES_PER_VIEW} features in view {view}")
         if kinds[0] == "point":
             if view in points:
                 raise SceneError(f"{where}: view {view} already has a point (one point per scene, seen once per view)")
@@ -147,6 +203,14 @@ def parse_scene(text: str, name: str = "scene") -> UserScene:
     return sc
 
 
+def _depth(obj, d: int = 1) -> int:
+    if isinstance(obj, dict):
+        return max([_depth(v, d + 1) for v in obj.values()] + [d])
+    if isinstance(obj, list):
+        return max([_depth(v, d + 1) for v in obj] + [d])
+    return d
+
+
 def _blocks(sc: UserScene, skip: int | None = None):
     D1 = sc.points[1] if 1 in sc.points else hat(sc.lines[1][0])
     Dp, layout = {}, []
@@ -163,8 +227,20 @@ def _blocks(sc: UserScene, skip: int | None = None):
 
 
 def user_matrix(sc: UserScene, skip: int | None = None) -> sp.Matrix:
+    """M of the scene with each row block (a view's rows; the plane row) scaled exactly to max |entry| = 1."""
     D1, Dp, _ = _blocks(sc, skip)
-    return multiple_view_matrix(D1, Dp, sc.cams, sc.plane)
+    M = multiple_view_matrix(D1, Dp, sc.cams, sc.plane)
+    blocks, r = [], 0
+    for i in range(2, sc.m + 1):
+        blocks.append((r, r + Dp[i].rows))
+        r += Dp[i].rows
+    if sc.plane is not None:
+        blocks.append((r, r + 1))
+    for a, b in blocks:
+        big = max((abs(e) for e in M[a:b, :]), default=0)
+        if big:
+            M[a:b, :] = M[a:b, :] / big
+    return M
 
 
 def _bound(sc: UserScene) -> int:
@@ -245,7 +321,7 @@ def analyse(sc: UserScene, dps: int = 50, tol: float | None = None) -> dict:
                                f"sigma > sigma_1 * {max(M.shape)} * 10^-({dps} - {SAFETY_DIGITS})"),
         "gap": d.gap if tol is None else None, "exact_rank_of_input": exact_rank(M),
         "bound": bound, "case": 1 if bound == 2 else 2, "generic_rank": gen,
-        "consistent": rank <= bound, "notes": sc.notes,
+        "consistent": rank <= bound, "normalisation": NORMALISATION, "notes": sc.notes,
     }
     res["diagnosis"] = diagnose(sc, rank, bound, gen)
     return res
@@ -258,8 +334,9 @@ def render(res: dict, name: str) -> str:
              f"  ->  M is {res['shape'][0]} x {res['shape'][1]}",
              f"singular values ({res['precision']}): {sv}",
              f"rank {res['rank']} ({res['rule']}" + (f", gap {res['gap']:.3g}" if res["gap"] is not None else "") + ")"
-             + f"; exact rank of the input as written: {res['exact_rank_of_input']}",
+             + f"; exact rank of the input: {res['exact_rank_of_input']}",
              f"Theorem 1 (case {res['case']}): rank <= {res['bound']}; generic rank of this layout: {res['generic_rank']}",
+             f"normalised: {res['normalisation']}",
              "verdict: " + ("consistent" if res["consistent"] else "INCONSISTENT")]
     lines += [f"note: {n}" for n in res["notes"]] + [f"diagnosis: {d}" for d in res["diagnosis"]]
     return "\n".join(lines) + "\n"

@@ -102,16 +102,16 @@ def _monomial_str(p) -> str:
 
 
 def build_instance(spec: InstanceSpec) -> dict:
-    """The table record of one instance (see the README for the fields)."""
-    t0 = time.perf_counter()
+    """The table record of one instance (see the README for the fields); ``timing`` is CPU seconds per stage."""
+    t0 = time.process_time()
     M, slots, bound, name, grank, gseed = _symbolic(spec)
-    t1 = time.perf_counter()
+    t1 = time.process_time()
     Rg = polynomial_ring(M.free_symbols)
     ms = minors(M, bound + 1, spec.views, Rg)
-    t2 = time.perf_counter()
+    t2 = time.process_time()
     C = Classifier(None, *Rg, slots=slots, m=spec.views)
     cls = [C.classify(mn) for mn in ms]
-    t3 = time.perf_counter()
+    t3 = time.process_time()
     R, gens = Rg
     symbols = []
     for g in gens:
