@@ -53,7 +53,7 @@ def scene_files(rows: list[dict]) -> dict[str, str]:
     for r in rows:
         if "scene" in r:
             doc = next(ch["numbers"]["scene"] for ch in r["checks"] if isinstance(ch["numbers"].get("scene"), dict))
-            out[r["scene"]["file"].split("/", 1)[1]] = json.dumps(doc, indent=1) + "\n"
+            out[r["scene"]["file"].split("/", 1)[1]] = json.dumps(doc, indent=1, allow_nan=False) + "\n"
     return out
 
 

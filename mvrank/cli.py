@@ -1,5 +1,5 @@
-"""mvrank: constraint tables, the claims ledger, consistency checks of a user's features, the precision study and
-the Section 7 experiment, for 'Rank Conditions on the Multiple-View Matrix' (Ma, Huang, Vidal, Kosecka, Sastry 2004).
+"""Constraint tables, the claims ledger, consistency checks of a user's features, the precision study and the
+Section 7 experiment, for 'Rank Conditions on the Multiple-View Matrix' (Ma, Huang, Vidal, Kosecka, Sastry 2004).
 
 Every error a user can cause is reported as one line ``mvrank: error: ...`` with exit status 2, before any work
 starts; Ctrl-C stops every command (worker processes included) with exit status 130 and leaves output files as

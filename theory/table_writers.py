@@ -11,7 +11,7 @@ def _classes(rec) -> str:
 
 
 def to_json(doc: dict) -> str:
-    return json.dumps(doc, indent=1, sort_keys=False) + "\n"
+    return json.dumps(doc, indent=1, sort_keys=False, allow_nan=False) + "\n"
 
 
 def to_markdown(doc: dict) -> str:
