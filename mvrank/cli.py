@@ -15,7 +15,7 @@ import time
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from . import limits as L
+from numeric import limits as L
 
 COMMANDS = {
     "tables": "constraint tables of every instance of the multiple-view matrix",
@@ -59,7 +59,7 @@ def _int_in(name: str, lo: int, hi: int):
 
 
 def parse_views(text: str) -> tuple[int, ...]:
-    """``3``, ``2..5`` or ``2,4``, each within :data:`mvrank.limits.TABLE_VIEWS`."""
+    """``3``, ``2..5`` or ``2,4``, each within :data:`numeric.limits.TABLE_VIEWS`."""
     lo, hi = L.TABLE_VIEWS
     try:
         if ".." in text:

@@ -15,7 +15,7 @@ contributing hat(x_i) and one row l_i^T per line, and the plane row (53) if a pl
 
 Images and coimages are defined up to scale, so each point and line is scaled exactly to max |component| = 1 and
 each row block of M (one view's rows, and the plane row) to max |entry| = 1 before the rank is decided: the verdict
-does not depend on how a homogeneous vector was written. Limits (``mvrank.limits``): cameras, features per view,
+does not depend on how a homogeneous vector was written. Limits (``numeric.limits``): cameras, features per view,
 characters and decimal exponent of one number, nesting depth; unknown keys are refused by name.
 """
 from __future__ import annotations
@@ -42,7 +42,7 @@ NORMALISATION = ("each point and line scaled to max |component| = 1 and each row
 
 
 def _limits():
-    from mvrank import limits
+    from . import limits
     return limits
 
 

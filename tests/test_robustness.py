@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from mvrank import limits as L
+from numeric import limits as L
 from mvrank.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]

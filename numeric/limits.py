@@ -1,4 +1,5 @@
-"""Every limit a user meets, in one place: the parser, the help, ``mvrank check`` and the README use these.
+"""Every limit a user meets, in one place: the parser and help of ``mvrank``, ``mvrank check`` and the README use these
+(here in ``numeric`` so that ``numeric.user_check`` can read them without importing the console command).
 
 A test compares the README's statements of these limits with the values here.
 """
