@@ -253,7 +253,48 @@ def c37_random():
 
 
 # ---------------------------------------------------------------- C38
+C38_TRIALS, C38_LEVELS, C38_SEED = 1000, (1.0, 2.0, 3.0, 4.0, 5.0), 38
+
 claim("C38", "sec7-mixed-better", "Sec. 7", "under the noise of Section 7, mixed features give lower rotation, translation "
-      "and structure errors than points only (Figs. 14 and 15)", "open",
-      "not decided: no check is registered. `mvrank simulate` runs the experiment; the paired comparison over the "
-      "paper's 1000 trials that would decide it is not yet built", section=S)
+      "and structure errors than points only (Figs. 14 and 15)", "holds",
+      "paired over the same noisy data ({paired_test[trials]} trials per level, levels {paired_test[levels]} px, the "
+      "four-cube scene of numeric/cubes.py with its recorded choices, Algorithm 1 from the normalised eight-point "
+      "start), the median of e_points - e_mixed has a bootstrap 95 % interval above 0 in {paired_test[better]} of "
+      "{paired_test[cells]} cells (rotation {paired_test[better rotation]}, translation {paired_test[better translation]}, "
+      "structure {paired_test[better structure]}) and below 0 in {paired_test[worse]}. This is for the scene and noise "
+      "model recorded in the results (axis-aligned cubes, each edge one image line, 1 degree of line noise at 5 px); "
+      "bundle adjustment, the practitioner's reference, is not yet part of the comparison. Algorithm 1 "
+      "converged (|alpha_s - alpha_s+1| <= 1e-8 within 100 iterations) in {paired_test[converged share at 5 px]} of the "
+      "trials at 5 px (points / mixed); all trials are counted",
+      sharper="mixed features are never significantly worse than points only, and significantly better in at least "
+              "half of the (motion, error measure, noise level) cells", section=S)
+
+
+def _c38_paper(n):
+    return n["better"] == n["cells"]
+
+
+def _c38_sharper(n):
+    return n["worse"] == 0 and 2 * n["better"] >= n["cells"]
+
+
+@check("C38", "paired-test", "numeric", paper=_c38_paper, sharper=_c38_sharper)
+def c38_paired():
+    """1000 trials per level of Algorithm 1 with points only and with mixed features on identical noisy data."""
+    from numeric import simulation
+    doc = simulation.run(C38_LEVELS, C38_TRIALS, C38_SEED)
+    cells = simulation.paired(doc, C38_SEED)
+    verdicts = {k: v["verdict"] for k, v in cells.items()}
+
+    def count(word, measure=""):
+        return sum(1 for k, v in verdicts.items() if v == word and k.startswith(measure))
+    nm = {m: sum(1 for k in verdicts if k.startswith(m)) for m in ("rotation", "translation", "structure")}
+    conv = doc["summary"]["5.0"]
+    return Evidence({"trials": C38_TRIALS, "levels": ", ".join(f"{v:g}" for v in C38_LEVELS), "cells": len(cells),
+                     "better": count("mixed better"), "worse": count("points better"),
+                     **{f"better {m}": f"{count('mixed better', m)} of {nm[m]}" for m in nm},
+                     "converged share at 5 px": f"{conv['points']['converged share']:.0%} / "
+                                                f"{conv['mixed']['converged share']:.0%}",
+                     "cells_detail": cells},
+                    "paired differences per trial; median with a bootstrap 95 % interval (2000 resamples, seed 38) and "
+                    "a two-sided sign test, per motion, error measure and level", "float64", C38_SEED)

@@ -252,8 +252,16 @@ def cmd_verify(args) -> int:
     return 0
 
 
+def _simulate_level(job):
+    from numeric import cubes, simulation
+    px, trials, seed, cfg = job
+    return simulation.run_level(px, trials, seed, cubes.SceneConfig(**cfg))
+
+
 def cmd_simulate(args) -> int:
-    from numeric import simulation
+    import numpy as np
+
+    from numeric import cubes, simulation
     from .output import manifest, strict_json, write_atomically
     lo, hi = L.SIM_LEVELS_PX
     try:
@@ -262,20 +270,57 @@ def cmd_simulate(args) -> int:
         raise UsageError(f"--levels: expected comma-separated pixel values (got {args.levels!r})") from None
     if not levels or any(not math.isfinite(v) or not lo <= v <= hi for v in levels):
         raise UsageError(f"--levels: pixel noise levels must be finite numbers from {lo:g} to {hi:g} (got {args.levels!r})")
+    if not (math.isfinite(args.line_noise) and 0 <= args.line_noise <= 10):
+        raise UsageError(f"--line-noise: degrees at 5 px, from 0 to 10 (got {args.line_noise})")
+    cfg = {"rotated": args.rotated_cubes, "line_noise_deg": args.line_noise, "edge_measurement": args.edges}
     out = _out_dir(args, True)
-    doc = simulation.run(levels, args.trials, args.seed, progress=_progress)
-    doc["mixed_lower_error"] = simulation.mixed_better(doc)
-    first = next(iter(doc["mean_errors"].values()))["mixed"]
-    rows = ["| noise (px) | features | " + " | ".join(first) + " |", "|---|---|" + "---|" * len(first)]
-    for px, row in doc["mean_errors"].items():
-        for lab, errs in row.items():
-            rows.append(f"| {px} | {lab} | " + " | ".join(f"{v:.4g}" for v in errs.values()) + " |")
+    t0 = time.perf_counter()
+    per_level = {}
+    jobs = [(px, args.trials, args.seed, cfg) for px in levels]
+    for (px, *_), res in _run_pool(_simulate_level, jobs, min(args.jobs, len(jobs))):
+        per_level[str(px)] = res
+        s = simulation.summarise(res)
+        _progress(f"{px} px: median rotation 1-2 " + ", ".join(f"{m} {s[m]['rotation 1-2']['median']:.3f}"
+                                                           for m in simulation.METHODS)
+                  + f" deg; converged points {s['points']['converged share']:.0%}, mixed {s['mixed']['converged share']:.0%}")
+    per_level = {str(px): per_level[str(px)] for px in levels}
+    config = cubes.SceneConfig(**cfg)
+    doc = {"config": {"seed": args.seed, "trials": args.trials, "levels_px": list(levels), "eps": simulation.EPS,
+                      "max_iter": simulation.MAX_ITER, "seeding": "numpy SeedSequence([seed, round(1000 * px), trial])",
+                      "scene": config.as_dict()},
+           "summary": {px: simulation.summarise(v) for px, v in per_level.items()}, "trials": per_level}
+    rows, lines = [], []
+    for px, summ in doc["summary"].items():
+        for method, row in summ.items():
+            for k in (2, 3, 4):
+                if f"rotation 1-{k}" not in row:
+                    continue
+                rows.append({"method": method, "point_noise_px": float(px),
+                             "line_noise_deg": float(px) * args.line_noise / 5, "motion": f"1-{k}",
+                             "rotation_deg": row[f"rotation 1-{k}"], "translation_deg": row[f"translation 1-{k}"],
+                             "structure_pct": row["structure %"], "converged_share": row.get("converged share")})
+        for method, vals in per_level[px].items():
+            for t in range(args.trials):
+                lines.append(strict_json({"point_noise_px": float(px), "method": method, "trial": t,
+                                          **{k: (v[t].item() if isinstance(v[t], np.generic) else v[t])
+                                             for k, v in vals.items()}}))
+    paired = simulation.paired(doc)
+    md = ["# Section 7 experiment", "", f"`mvrank simulate --trials {args.trials} --levels {args.levels} --seed "
+          f"{args.seed}`: medians (quartiles) of the errors on the four-cube scene; every trial is counted.", "",
+          "| px | method | motion | rotation (deg) | translation (deg) | structure (%) | converged |",
+          "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        q = lambda d: f"{d['median']:.3g} ({d['p25']:.3g}-{d['p75']:.3g})"  # noqa: E731
+        conv = "-" if r["converged_share"] is None else f"{r['converged_share']:.0%}"
+        md.append(f"| {r['point_noise_px']:g} | {r['method']} | {r['motion']} | {q(r['rotation_deg'])} | "
+                  f"{q(r['translation_deg'])} | {q(r['structure_pct'])} | {conv} |")
     command = f"mvrank simulate --trials {args.trials} --levels {args.levels} --seed {args.seed}"
-    md = (f"# Section 7 experiment\n\n{command}: mean errors (degrees; structure in percent) of Algorithm 1 on the "
-          "four-cube scene.\n\n" + "\n".join(rows) + "\n")
-    write_atomically({out / "simulation.md": md, out / "simulation.json": strict_json(doc, indent=1) + "\n",
+    results = {"config": doc["config"], "rows": rows, "paired_points_minus_mixed": paired}
+    write_atomically({out / "results.json": strict_json(results, indent=1) + "\n",
+                      out / "trials.jsonl": "\n".join(lines) + "\n", out / "simulation.md": "\n".join(md) + "\n",
                       out / "mvrank-run.json": manifest(command, True)})
-    _progress(f"wrote {out / 'simulation.md'}, {out / 'simulation.json'}")
+    _progress(f"wrote {out / 'results.json'}, {out / 'trials.jsonl'}, {out / 'simulation.md'} "
+              f"in {time.perf_counter() - t0:.1f} s")
     return 0
 
 
@@ -329,6 +374,13 @@ def build_parser() -> argparse.ArgumentParser:
                     f"{L.SIM_LEVELS_PX[0]:g}..{L.SIM_LEVELS_PX[1]:g}; lines get level/5 degrees (default: 0,1,2,3,4,5)")
     sm.add_argument("--seed", type=_int_in("--seed", *L.SIM_SEED), default=7,
                     help=f"seed of the noise, {L.SIM_SEED[0]}..{L.SIM_SEED[1]} (default: 7)")
+    sm.add_argument("--line-noise", type=float, default=1.0, help="line noise in degrees at 5 px, scaled with the point "
+                    "noise (default: 1.0, the text; the caption of Fig. 13 says 0.5)")
+    sm.add_argument("--rotated-cubes", action="store_true", help="turn each cube about its centre (default: axis-aligned)")
+    sm.add_argument("--edges", choices=["once", "per-corner"], default="once", help="each edge one image line shared by its "
+                    "corners, or measured separately at each corner (default: once)")
+    sm.add_argument("--jobs", type=jobs, default=2, help=f"worker processes over the levels, {L.JOBS[0]}..{L.JOBS[1]} "
+                    "(default: 2)")
     sm.add_argument("--out", default="mvrank-out/simulation", help="output directory (default: mvrank-out/simulation)")
     sm.set_defaults(func=cmd_simulate)
     return p

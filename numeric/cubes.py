@@ -9,6 +9,7 @@ are not given in the paper; the ones here (`CUBES`) satisfy the stated depth ran
 from __future__ import annotations
 
 import itertools
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -93,3 +94,117 @@ def field_of_view_ok(fov_deg: float = 90.0) -> bool:
             if X[2] <= 0 or abs(X[0] / X[2]) > t or abs(X[1] / X[2]) > t:
                 return False
     return True
+
+
+# ---------------------------------------------------------------- the configurable scene of the experiment
+CUBE_ROTATION_DEG = 25.0  # the --rotated-cubes scene: each cube turned about its centre by this angle about (1, 1, 1)
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """What the paper leaves open, chosen and recorded (``as_dict`` goes into every results file).
+
+    * ``rotated``: cubes axis-aligned (False, edges parallel to the baselines: a third of the line rows carry no depth
+      information) or each turned by ``CUBE_ROTATION_DEG`` about its centre (True).
+    * ``line_noise_deg``: the standard deviation of the line perturbation at 5 px of point noise, scaled linearly with
+      the point noise (the text: 0 to 1 degree over 0 to 5 px; the caption of Fig. 13 says 0.5 degrees at 5 px).
+      A line's coimage is rotated by a Gaussian angle about a uniformly random axis orthogonal to it.
+    * ``edge_measurement``: ``once`` (each cube edge is one image line per view, shared by its two corners) or
+      ``per-corner`` (each corner's three edges measured separately, with independent noise).
+    """
+    rotated: bool = False
+    line_noise_deg: float = 1.0
+    edge_measurement: str = "once"
+    image_size: float = 500.0
+    fov_deg: float = 90.0
+
+    def as_dict(self) -> dict:
+        return {"cubes": [{"min_corner": list(map(float, b)), "edge": a} for b, a in CUBES], "rotated": self.rotated,
+                "cube_rotation_deg": CUBE_ROTATION_DEG if self.rotated else 0.0, "motions": [list(m) for m in MOTIONS],
+                "line_noise_deg_at_5px": self.line_noise_deg, "line_noise_model": "rotation of the coimage by a Gaussian "
+                "angle about a uniform random axis orthogonal to it", "edge_measurement": self.edge_measurement,
+                "point_noise_model": "Gaussian on both image coordinates, std in pixels of a 500 x 500 image, 90 deg FoV",
+                "image_size": self.image_size, "fov_deg": self.fov_deg}
+
+    @property
+    def pixel(self) -> float:
+        """One pixel in units of focal length."""
+        return float(np.tan(np.radians(self.fov_deg / 2)) * 2 / self.image_size)
+
+
+def _axis_rotation(axis, degrees):
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    t = np.radians(degrees)
+    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
+
+
+def scene_corners(config: SceneConfig = SceneConfig()) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """The 32 corners (view-1 frame) and the 48 edges as pairs of corner indices."""
+    pts, edges = [], []
+    R = _axis_rotation((1, 1, 1), CUBE_ROTATION_DEG) if config.rotated else np.eye(3)
+    for c, (base, a) in enumerate(CUBES):
+        centre = base + a / 2
+        bits = list(itertools.product((0, 1), repeat=3))
+        for b in bits:
+            pts.append(centre + R @ (a * (np.array(b, float) - 0.5)))
+        for i, b in enumerate(bits):
+            for k in range(3):
+                if b[k] == 0:
+                    nb = list(b)
+                    nb[k] = 1
+                    edges.append((8 * c + i, 8 * c + bits.index(tuple(nb))))
+    return np.array(pts), edges
+
+
+def incident_edges(edges, n: int) -> np.ndarray:
+    """For each corner the indices of its three edges, shape (n, 3)."""
+    out = [[] for _ in range(n)]
+    for e, (a, b) in enumerate(edges):
+        out[a].append(e)
+        out[b].append(e)
+    return np.array(out)
+
+
+def perturb_lines(l: np.ndarray, deg: float, rng) -> np.ndarray:
+    """Unit coimages ``l`` (..., 3) rotated by Gaussian angles (std ``deg``) about random axes orthogonal to them."""
+    if not deg:
+        return l
+    axis = rng.normal(size=l.shape)
+    axis -= np.sum(axis * l, axis=-1, keepdims=True) * l
+    axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
+    ang = np.radians(rng.normal(0, deg, size=l.shape[:-1]))[..., None]
+    return np.cos(ang) * l + np.sin(ang) * axis
+
+
+def observe(noise_px: float, rng, config: SceneConfig = SceneConfig()):
+    """One noisy observation: point images (m, n, 3) with z = 1, lines per corner (m, n, 3, 3), the unique edge lines
+    (m, E, 3) (the same as the per-corner ones with ``edge_measurement = once``), all unit coimages."""
+    X, edges = scene_corners(config)
+    cams = [(np.eye(3), np.zeros(3))] + cameras()
+    inc = incident_edges(edges, len(X))
+    deg = config.line_noise_deg * noise_px / 5.0
+    pts, per_corner, unique = [], [], []
+    for R, T in cams:
+        Y = X @ R.T + T
+        x = Y / Y[:, 2:3]
+        x[:, :2] += rng.normal(0, noise_px * config.pixel, size=(len(X), 2))
+        pts.append(x)
+        a, b = np.array([e[0] for e in edges]), np.array([e[1] for e in edges])
+        l = np.cross(Y[a], Y[b])
+        norm = np.linalg.norm(l, axis=1)
+        if np.any(norm < 1e-9 * np.linalg.norm(Y[a], axis=1) * np.linalg.norm(Y[b], axis=1)):
+            raise ValueError("an edge passes through a camera centre: its image is a point, not a line")
+        l = l / norm[:, None]
+        if config.edge_measurement == "once":
+            lu = perturb_lines(l, deg, rng)
+            unique.append(lu)
+            per_corner.append(lu[inc])
+        else:
+            unique.append(perturb_lines(l, deg, rng))
+            per_corner.append(perturb_lines(l[inc], deg, rng))
+    return np.array(pts), np.array(per_corner), np.array(unique)
+
+
+def scene_depths(config: SceneConfig = SceneConfig()) -> np.ndarray:
+    return scene_corners(config)[0][:, 2]

@@ -1,59 +1,136 @@
 """The experiment of Section 7 (Figs. 14, 15): Algorithm 1 with points only and with mixed features under noise.
 
-Noise: independent Gaussian noise of ``sigma`` pixels on each image point (500 x 500 image, 90 degree field of
-view) and a random rotation of each line of ``sigma / 5`` degrees (0..5 px with 0..1 degree, as in the paper).
-Errors, as in the paper: rotation ``arccos((tr(R R~^T) - 1) / 2)`` in degrees, translation the angle between T and
-T~ in degrees, structure ``100 |alpha - alpha~| / |alpha|`` percent. Both algorithms start from the same
-eight-point initialisation. Reproducible from ``seed`` (numpy's default_rng).
+The scene, noise model and what the paper leaves open are :class:`numeric.cubes.SceneConfig` (recorded in the
+results). Trial ``t`` of noise level ``px`` draws its noise from ``numpy.random.SeedSequence([seed, round(1000 px),
+t])``, so any subset of levels reproduces the same trials. Methods, all on the same noisy data: ``eight-point``
+(Hartley-normalised, projected onto the essential matrices, cheirality; its structure from the two-view depths),
+and Algorithm 1 with ``points`` only and with ``mixed`` features, both started from that eight-point estimate (as
+in the paper). Errors, as in the paper: rotation ``arccos((tr(R R~^T) - 1) / 2)`` in degrees, translation the
+angle between T and T~ in degrees, structure ``100 |alpha - alpha~| / |alpha|`` percent. Every trial is kept: its
+iterations, whether Algorithm 1 converged and whether every final depth is positive; the summaries give the
+converged share, medians, quartiles and 90th percentiles beside the means.
+
+:func:`paired` compares mixed with points trial by trial (the difference ``e_points - e_mixed`` of the same noisy
+data): its median with a bootstrap 95 % interval and a two-sided sign test, per motion, error measure and level.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from . import cubes
-from .factorization import algorithm1
+from . import batch, cubes
 
 LEVELS_PX = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0)
+METHODS = ("eight-point", "points", "mixed")
+EPS, MAX_ITER = 1e-8, 100
 
 
-def _angle(a, b):
-    c = np.dot(a, b) / np.linalg.norm(a) / np.linalg.norm(b)
-    return float(np.degrees(np.arccos(np.clip(c, -1, 1))))
+def trial_rng(seed: int, px: float, trial: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence([seed, int(round(1000 * px)), trial]))
 
 
-def errors(result, motions_true, alpha_true) -> dict:
+def _rotation_error(R, Rt):
+    return np.degrees(np.arccos(np.clip((np.einsum("bij,ij->b", R, Rt) - 1) / 2, -1, 1)))
+
+
+def _angle(T, Tt):
+    c = T @ Tt / np.linalg.norm(T, axis=1) / np.linalg.norm(Tt)
+    return np.degrees(np.arccos(np.clip(c, -1, 1)))
+
+
+def errors(R, T, alpha, truth, alpha_true) -> dict:
+    """Per trial (arrays over the batch): the paper's error measures."""
     out = {}
-    for k, ((R, T), (Rt, Tt)) in enumerate(zip(result.motions, motions_true), start=2):
-        out[f"rotation 1-{k}"] = float(np.degrees(np.arccos(np.clip((np.trace(R @ Rt.T) - 1) / 2, -1, 1))))
-        out[f"translation 1-{k}"] = _angle(T, Tt)
-    out["structure %"] = float(100 * np.linalg.norm(result.depths - alpha_true) / np.linalg.norm(alpha_true))
+    for k, (Rt, Tt) in enumerate(truth):
+        out[f"rotation 1-{k + 2}"] = _rotation_error(R[:, k], Rt)
+        out[f"translation 1-{k + 2}"] = _angle(T[:, k], Tt)
+    out["structure %"] = 100 * np.linalg.norm(alpha - alpha_true, axis=1) / np.linalg.norm(alpha_true)
     return out
 
 
-def run(levels=LEVELS_PX, trials: int = 50, seed: int = 7, eps: float = 1e-8, max_iter: int = 100, progress=None) -> dict:
-    rng = np.random.default_rng(seed)
-    z = cubes.true_depths()
-    alpha = z / z[0]
+def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cubes.SceneConfig()) -> dict:
+    """Every method on ``trials`` noisy observations at ``px`` pixels: ``{method: {measure or flag: array}}``."""
+    obs = [cubes.observe(px, trial_rng(seed, px, t), config) for t in range(trials)]
+    P, L = np.array([o[0] for o in obs]), np.array([o[1] for o in obs])
+    z = cubes.scene_depths(config)
+    alpha_true = z / z[0]
     truth = cubes.cameras()
-    table = {}
-    for px in levels:
-        acc = {"points only": [], "mixed": []}
-        for _ in range(trials):
-            pts, lns = cubes.images(px, px / 5, rng)
-            for label, L in (("points only", None), ("mixed", lns)):
-                acc[label].append(errors(algorithm1(pts, L, eps, max_iter), truth, alpha))
-        table[str(px)] = {label: {k: float(np.mean([e[k] for e in v])) for k in v[0]} for label, v in acc.items()}
-        if progress:
-            progress(f"{px} px: " + ", ".join(f"{lab} rot 1-2 {table[str(px)][lab]['rotation 1-2']:.3f} deg"
-                                              for lab in acc))
-    return {"seed": seed, "trials": trials, "levels_px": list(levels), "mean_errors": table}
+    x1 = P[:, 0] / P[:, 0, :, 2:3]
+    R2, T2 = batch.eight_point(x1, P[:, 1])
+    lam = batch.depths_two_view(x1, P[:, 1], R2, T2)
+    out = {"eight-point": {"rotation 1-2": _rotation_error(R2, truth[0][0]), "translation 1-2": _angle(T2, truth[0][1]),
+                           "structure %": 100 * np.linalg.norm(lam / lam[:, :1] - alpha_true, axis=1)
+                           / np.linalg.norm(alpha_true)}}
+    for name, lines in (("points", None), ("mixed", L)):
+        r = batch.algorithm1(P, lines, EPS, MAX_ITER, start=(R2, T2))
+        out[name] = {**errors(r.R, r.T, r.alpha, truth, alpha_true), "iterations": r.iterations,
+                     "converged": r.converged, "positive depths": r.positive}
+    return out
 
 
-def mixed_better(doc: dict) -> dict:
-    """For each error measure and noise level > 0: is the mixed-feature mean error lower?"""
+def _stats(v: np.ndarray) -> dict:
+    return {"mean": float(np.mean(v)), "median": float(np.median(v)), "p25": float(np.percentile(v, 25)),
+            "p75": float(np.percentile(v, 75)), "p90": float(np.percentile(v, 90))}
+
+
+def summarise(level: dict) -> dict:
     out = {}
-    for px, row in doc["mean_errors"].items():
+    for method, vals in level.items():
+        row = {k: _stats(v) for k, v in vals.items() if k not in ("iterations", "converged", "positive depths")}
+        if "converged" in vals:
+            row["converged share"] = float(np.mean(vals["converged"]))
+            row["positive depths share"] = float(np.mean(vals["positive depths"]))
+            row["median iterations"] = float(np.median(vals["iterations"]))
+        out[method] = row
+    return out
+
+
+def run(levels=LEVELS_PX, trials: int = 50, seed: int = 7, config: cubes.SceneConfig = cubes.SceneConfig(),
+        progress=None) -> dict:
+    per_level, summary = {}, {}
+    for px in levels:
+        per_level[str(px)] = run_level(px, trials, seed, config)
+        summary[str(px)] = summarise(per_level[str(px)])
+        if progress:
+            s = summary[str(px)]
+            progress(f"{px} px: median rotation 1-2 " + ", ".join(f"{m} {s[m]['rotation 1-2']['median']:.3f}"
+                                                                 for m in METHODS) + " deg; converged "
+                     + ", ".join(f"{m} {s[m]['converged share']:.0%}" for m in ("points", "mixed")))
+    return {"config": {"seed": seed, "trials": trials, "levels_px": list(levels), "eps": EPS, "max_iter": MAX_ITER,
+                       "seeding": "numpy SeedSequence([seed, round(1000 * px), trial])", "scene": config.as_dict()},
+            "summary": summary, "trials": per_level}
+
+
+def sign_test(d: np.ndarray) -> float:
+    """Two-sided exact sign test of median 0 (ties dropped)."""
+    pos, neg = int(np.sum(d > 0)), int(np.sum(d < 0))
+    n, k = pos + neg, min(pos, neg)
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
+
+
+def bootstrap_median(d: np.ndarray, seed: int, reps: int = 2000) -> tuple[float, float]:
+    rng = np.random.default_rng(seed)
+    med = np.median(d[rng.integers(0, len(d), size=(reps, len(d)))], axis=1)
+    return float(np.percentile(med, 2.5)), float(np.percentile(med, 97.5))
+
+
+def paired(doc: dict, seed: int = 38) -> dict:
+    """For every level > 0 and measure: the trial-by-trial difference points - mixed (positive: mixed better)."""
+    out = {}
+    for px, level in doc["trials"].items():
         if float(px) == 0:
             continue
-        out[px] = {k: row["mixed"][k] < row["points only"][k] for k in row["mixed"]}
+        for key in level["mixed"]:
+            if key in ("iterations", "converged", "positive depths"):
+                continue
+            d = np.asarray(level["points"][key]) - np.asarray(level["mixed"][key])
+            lo, hi = bootstrap_median(d, seed)
+            out[f"{key} at {px} px"] = {"median difference": float(np.median(d)), "ci95": [lo, hi],
+                                         "mixed better share": float(np.mean(d > 0)), "sign test p": sign_test(d),
+                                         "verdict": "mixed better" if lo > 0 else ("points better" if hi < 0 else
+                                                                                   "no significant difference")}
     return out

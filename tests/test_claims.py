@@ -64,7 +64,9 @@ def test_project_claims_list_is_the_shared_one():
 
 # Claims about floating-point behaviour, whose exact anchor is another claim's exact check.
 FLOATING_POINT_CLAIMS = {"C37": "recovery 'to rounding error' is a float64 statement; its exact anchor is the exact "
-                                "null space and projection of P_i (C36:projection-exact)"}
+                                "null space and projection of P_i (C36:projection-exact)",
+                         "C38": "a statistical statement about estimates from noisy data, decided by a paired test over "
+                                "1000 trials per level; no exact check can speak to it"}
 
 
 def test_decided_claims_have_an_exact_and_an_independent_numeric_check():

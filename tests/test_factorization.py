@@ -36,10 +36,37 @@ def test_an_edge_through_a_centre_is_refused(monkeypatch):
 def test_simulation_is_exact_without_noise_and_reproducible(tmp_path):
     from mvrank.cli import main
     from numeric.simulation import run
-    d0 = run(levels=(0.0,), trials=1, seed=1)["mean_errors"]["0.0"]
-    assert all(v < 1e-5 for lab in d0 for v in d0[lab].values()), d0  # rotation arccos is ~1e-6 deg at rounding
+    s0 = run(levels=(0.0,), trials=2, seed=1)["summary"]["0.0"]
+    # rotation by arccos reads ~1e-6 deg at rounding; translation angle and structure ~1e-10
+    assert all(s0[m][k]["p90"] < 1e-5 for m in s0 for k in s0[m] if isinstance(s0[m][k], dict)), s0
+    assert s0["mixed"]["converged share"] == 1.0 and s0["points"]["positive depths share"] == 1.0
     a, b = tmp_path / "a", tmp_path / "b"
     for d in (a, b):
         assert main(["simulate", "--trials", "2", "--levels", "2", "--seed", "5", "--out", str(d)]) == 0
-    assert (a / "simulation.json").read_bytes() == (b / "simulation.json").read_bytes()
+    for f in ("results.json", "trials.jsonl", "simulation.md"):
+        assert (a / f).read_bytes() == (b / f).read_bytes()
     assert main(["simulate", "--levels", "x"]) == 2
+
+
+def test_a_level_reproduces_its_trials_whatever_other_levels_run():
+    from numeric.simulation import run
+    alone = run(levels=(2.0,), trials=3, seed=9)["trials"]["2.0"]["mixed"]["rotation 1-2"]
+    together = run(levels=(1.0, 2.0), trials=3, seed=9)["trials"]["2.0"]["mixed"]["rotation 1-2"]
+    assert (alone == together).all()
+
+
+def test_batched_algorithm1_is_the_reference_algorithm1():
+    """Same noisy data, same start: the batched implementation gives the reference's motions, depths, iterations."""
+    import numpy as np
+    from numeric import batch
+    from numeric.factorization import algorithm1
+    from numeric.simulation import trial_rng
+    cfg = cubes.SceneConfig(edge_measurement="per-corner")
+    obs = [cubes.observe(1.0, trial_rng(3, 1.0, t), cfg) for t in range(4)]
+    P, L = np.array([o[0] for o in obs]), np.array([o[1] for o in obs])
+    r = batch.algorithm1(P, L, eps=1e-8, max_iter=100, normalise=False)
+    for k in range(4):
+        ref = algorithm1([list(v) for v in P[k]], [[list(c) for c in v] for v in L[k]], eps=1e-8, max_iter=100)
+        assert ref.iterations == r.iterations[k]
+        assert max(np.abs(ref.motions[i][0] - r.R[k, i]).max() for i in range(3)) < 1e-9
+        assert np.abs(ref.depths - r.alpha[k]).max() < 1e-9

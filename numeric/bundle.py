@@ -1,0 +1,156 @@
+"""Maximum-likelihood bundle adjustment over motions, corners and edges, and the Cramer-Rao bound of the noise model.
+
+The practitioner's reference for Section 7. Parameters: the motions of views 2..m (a rotation vector about the
+starting rotation, and T), and the corners X_j in view 1's frame; corner 0 keeps its starting depth (the scale
+gauge, lambda_1^1 = 1 as in Algorithm 1), so it has two parameters. Each cube edge is the line through its two
+corners: the incidences of (60) are the parametrisation, and lines add no parameters.
+
+Residuals, whitened by the noise model of :mod:`numeric.cubes` (so least squares is maximum likelihood):
+
+* a point: its reprojection error in both image coordinates, over the point noise (pixels);
+* a line: ``l - s l^`` with ``l^`` the coimage through the projected corners, ``s = sign(l . l^)``, over
+  ``sigma_l / sqrt 2``: the measured coimage is the true one turned by a Gaussian angle ``sigma_l`` about a random
+  axis orthogonal to it, whose tangent-plane covariance is ``sigma_l^2 / 2`` per direction.
+
+``scipy.optimize.least_squares`` (Levenberg-Marquardt) with the Jacobian by finite differences grouped by its
+sparsity pattern. The Cramer-Rao bound is ``(J^T J)^-1`` of the whitened Jacobian at the true scene, mapped to the RMS of
+the experiment's error measures (rotation angle, translation direction angle, structure %).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.optimize._numdiff import approx_derivative
+from scipy.sparse import lil_matrix
+
+from .batch import hat
+
+
+def _rodrigues(w: np.ndarray) -> np.ndarray:
+    t = np.linalg.norm(w)
+    if t < 1e-12:
+        return np.eye(3) + hat(w)
+    K = hat(w / t)
+    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
+
+
+@dataclass
+class Problem:
+    points: np.ndarray     # (m, n, 3) observed images (z = 1)
+    lines: np.ndarray      # (m, E, 3) observed unit coimages of the edges
+    edges: np.ndarray      # (E, 2) corner indices
+    sigma_point: float     # in units of focal length
+    sigma_line: float      # radians
+    use_lines: bool = True
+
+
+class Model:
+    """Parameter vector <-> (R, T, X), residuals and the sparsity of the Jacobian."""
+
+    def __init__(self, prob: Problem, R0, T0, X0):
+        self.p, self.R0 = prob, [np.asarray(r) for r in R0]
+        self.m, self.n = prob.points.shape[:2]
+        self.z0 = X0[0, 2]
+        self.x0 = np.concatenate([np.zeros(3 * (self.m - 1)), np.ravel(T0), X0[0, :2] / X0[0, 2], np.ravel(X0[1:])])
+
+    def unpack(self, x):
+        k = 3 * (self.m - 1)
+        R = [_rodrigues(x[3 * i:3 * i + 3]) @ self.R0[i] for i in range(self.m - 1)]
+        T = x[k:2 * k].reshape(-1, 3)
+        X = np.vstack([self.z0 * np.r_[x[2 * k:2 * k + 2], 1.0], x[2 * k + 2:].reshape(-1, 3)])
+        return R, T, X
+
+    def residuals(self, x) -> np.ndarray:
+        R, T, X = self.unpack(x)
+        out = []
+        cams = [(np.eye(3), np.zeros(3))] + list(zip(R, T))
+        a, b = self.p.edges[:, 0], self.p.edges[:, 1]
+        for i, (Ri, Ti) in enumerate(cams):
+            Y = X @ Ri.T + Ti
+            out.append(((Y[:, :2] / Y[:, 2:3] - self.p.points[i, :, :2]) / self.p.sigma_point).ravel())
+            if self.p.use_lines:
+                lh = np.cross(Y[a], Y[b])
+                lh /= np.linalg.norm(lh, axis=1, keepdims=True)
+                l = self.p.lines[i]
+                s = np.sign(np.sum(l * lh, axis=1, keepdims=True))
+                out.append(((l - s * lh) / (self.p.sigma_line / np.sqrt(2))).ravel())
+        return np.concatenate(out)
+
+    def sparsity(self):
+        m, n, E = self.m, self.n, len(self.p.edges)
+        k = 3 * (m - 1)
+        npar = 2 * k + 2 + 3 * (n - 1)
+        nres = m * (2 * n + (3 * E if self.p.use_lines else 0))
+        S = lil_matrix((nres, npar), dtype=int)
+
+        def point_cols(j):
+            return [2 * k, 2 * k + 1] if j == 0 else list(range(2 * k + 2 + 3 * (j - 1), 2 * k + 5 + 3 * (j - 1)))
+        r = 0
+        for i in range(m):
+            mot = [] if i == 0 else list(range(3 * (i - 1), 3 * i)) + list(range(k + 3 * (i - 1), k + 3 * i))
+            for j in range(n):
+                for c in mot + point_cols(j):
+                    S[r:r + 2, c] = 1
+                r += 2
+            if self.p.use_lines:
+                for a, b in self.p.edges:
+                    for c in mot + point_cols(a) + point_cols(b):
+                        S[r:r + 3, c] = 1
+                    r += 3
+        return S.tocsr()
+
+
+@dataclass
+class BAResult:
+    R: list
+    T: np.ndarray
+    X: np.ndarray
+    alpha: np.ndarray
+    converged: bool
+    iterations: int
+    cost: float
+
+
+_SPARSITY: dict = {}
+
+
+def bundle_adjust(prob: Problem, R0, T0, X0, max_nfev: int = 200) -> BAResult:
+    """Minimise the whitened residuals from the start (R0, T0, X0); alpha is the view-1 depth over corner 0's."""
+    mdl = Model(prob, R0, T0, X0)
+    key = (mdl.m, mdl.n, len(prob.edges), prob.use_lines)
+    if key not in _SPARSITY:
+        _SPARSITY[key] = mdl.sparsity()
+    S = _SPARSITY[key]
+
+    def jac(x):
+        J = approx_derivative(mdl.residuals, x, method="2-point", sparsity=S)
+        return J.toarray()
+    sol = least_squares(mdl.residuals, mdl.x0, jac=jac, method="lm", x_scale="jac", max_nfev=max_nfev,
+                        xtol=1e-10, ftol=1e-12)
+    R, T, X = mdl.unpack(sol.x)
+    return BAResult(R, T, X, X[:, 2] / X[0, 2], bool(sol.status > 0), int(sol.nfev), float(sol.cost))
+
+
+def cramer_rao(prob_at_truth: Problem, R, T, X) -> dict:
+    """RMS of the error measures that any unbiased estimator must exceed at this noise (CRB), from ``(J^T J)^-1``
+    at the true scene (gauge: corner 0's depth fixed; then alpha = depth / depth_0)."""
+    mdl = Model(prob_at_truth, R, T, X)
+    J = approx_derivative(mdl.residuals, mdl.x0, method="3-point", sparsity=mdl.sparsity())
+    J = J.toarray() if hasattr(J, "toarray") else J
+    C = np.linalg.inv(J.T @ J)
+    m = mdl.m
+    k = 3 * (m - 1)
+    out = {}
+    for i in range(m - 1):
+        w = C[3 * i:3 * i + 3, 3 * i:3 * i + 3]
+        t = C[k + 3 * i:k + 3 * i + 3, k + 3 * i:k + 3 * i + 3]
+        Ti = T[i] / np.linalg.norm(T[i])
+        P = np.eye(3) - np.outer(Ti, Ti)
+        out[f"rotation 1-{i + 2}"] = float(np.degrees(np.sqrt(np.trace(w))))
+        out[f"translation 1-{i + 2}"] = float(np.degrees(np.sqrt(np.trace(P @ t @ P)) / np.linalg.norm(T[i])))
+    zc = [2 * k + 2 + 3 * (j - 1) + 2 for j in range(1, mdl.n)]
+    alpha = X[:, 2] / X[0, 2]
+    out["structure %"] = float(100 * np.sqrt(np.trace(C[np.ix_(zc, zc)])) / X[0, 2] / np.linalg.norm(alpha))
+    return out
