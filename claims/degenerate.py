@@ -101,7 +101,7 @@ def c32_cases(run, draw):
     only = []
     for m in (2, 3, 4, 5):
         sc = cf.generic_scene(m, draw)
-        run.rank(f"generic m={m}", M_lp, sc.coimage(1), cf.images_of(sc, m), sc.cams, paper=2)
+        run.rank(f"generic m={m}", M_lp, sc.coimage(1), cf.images_of(sc, m), sc.cams, paper=2, certify_bound=2)
         sc, l1 = cf.lp_rank_one(m, draw)
         run.rank(f"paper's conditions and centres on a line m={m}", M_lp, l1, cf.images_of(sc, m), sc.cams, paper=1)
         sc, l1 = cf.lp_rank_one(m, draw, centres_on_a_line=False)

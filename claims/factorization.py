@@ -39,7 +39,7 @@ def c34_cases(run, draw):
         sc = cf.Scene(cams, X, Vs[0])
         xs = {1: X[:3, :] / X[2], **{i: sc.image(i) for i in range(2, m + 1)}}
         lines = {i: [hat(sc.image(i)) * sc.image(i, V) for V in Vs] for i in range(2, m + 1)}
-        run.rank(f"M^j m={m}", M_corner, xs, lines, cams, paper=1)
+        run.rank(f"M^j m={m}", M_corner, xs, lines, cams, paper=1, certify_bound=1)
         entry, scale = run.matrix(M_corner, xs, lines, cams)
         z = run.number(X[2])
         run.expect(f"M^j [lambda_1, 1] = 0, m={m}", all(run.zero(entry(r, 0) * z + entry(r, 1), scale * abs(z))

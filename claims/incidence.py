@@ -44,7 +44,7 @@ def c17_cases(run, draw):
     for m in (2, 3, 4, 5):
         for label, sc in (("random", cf.generic_scene(m, draw)), ("collinear centres", cf.collinear_centres(m, draw))):
             xs, l1 = cf.images_of(sc, m), sc.coimage(1)
-            a = run.rank(f"{label} M_lp m={m}", M_lp, l1, xs, sc.cams, paper={1, 2})
+            a = run.rank(f"{label} M_lp m={m}", M_lp, l1, xs, sc.cams, paper={1, 2}, certify_bound=2)
             b = run.rank(f"{label} N_p m={m}", N_p, xs, sc.cams)
             run.expect(f"{label} m={m}: 1 <= rank M_lp <= rank N_p - (m+1) <= 2", 1 <= a <= b - (m + 1) <= 2)
             for i in range(2, m + 1):
@@ -206,7 +206,8 @@ def c20_cases(run, draw):
     for m in (3, 4, 5):
         sc = cf.generic_scene(m, draw, extra_lines_per_view=1)
         ls = {i: sc.lines_through_point(i)[0] for i in range(2, m + 1)}
-        run.rank(f"different lines through p, m={m}", M_pl, sc.image(1), ls, sc.cams, paper={0, 1}, sharper=1)
+        run.rank(f"different lines through p, m={m}", M_pl, sc.image(1), ls, sc.cams, paper={0, 1}, sharper=1,
+                 certify_bound=1)
         off = {i: sc.coimage(i, cf.homog(draw.vec())) for i in range(2, m + 1)}
         run.rank(f"lines missing p, m={m}", M_pl, sc.image(1), off, sc.cams, paper=None, sharper=2)
 

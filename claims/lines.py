@@ -63,7 +63,7 @@ def c11_cases(run, draw):
         for label, sc in (("random", cf.generic_scene(m, draw)), ("coplanar centres and L", cf.coplanar_centres_line(m, draw)),
                           ("coplanar centres, L off", cf.coplanar_centres_line(m, draw, False))):
             ls = cf.lines_of(sc, m)
-            a = run.rank(f"{label} M_l m={m}", M_l, ls, sc.cams, paper={0, 1})
+            a = run.rank(f"{label} M_l m={m}", M_l, ls, sc.cams, paper={0, 1}, certify_bound=1)
             b = run.rank(f"{label} N_l m={m}", N_l, ls, sc.cams)
             run.expect(f"{label} m={m}: rank M_l = rank N_l - 1", a == b - 1)
 

@@ -125,7 +125,7 @@ def c04_cases(run, draw):
                           (f"collinear, on m={m}", cf.collinear_centres(m, draw)),
                           (f"collinear, off m={m}", cf.collinear_centres(m, draw, False)), (f"infinity m={m}", inf)):
             xs = cf.images_of(sc, m)
-            rm = run.rank(label + " M_p", M_p, xs, sc.cams, paper={0, 1})
+            rm = run.rank(label + " M_p", M_p, xs, sc.cams, paper={0, 1}, certify_bound=1)
             rn = run.rank(label + " N_p", N_p, xs, sc.cams)
             run.expect(label + ": rank M_p = rank N_p - (m+2)", rm == rn - (m + 2))
 

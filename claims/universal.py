@@ -75,7 +75,8 @@ def c28_cases(run, draw):
         for P in all_patterns(m):
             sc = cf.generic_scene(m, draw)
             sc.X = sp.Matrix(list(sc.X[:3]) + [0])
-            run.rank(f"point at infinity {P}", pattern_matrix, P, sc.features(P), sc.cams, None, paper=P.rank_bound)
+            run.rank(f"point at infinity {P}", pattern_matrix, P, sc.features(P), sc.cams, None, paper=P.rank_bound,
+                     certify_bound=P.rank_bound)
             sc.V = sp.Matrix(list(sc.V[:3]) + [0])
             run.rank(f"point and line at infinity {P}", pattern_matrix, P, sc.features(P), sc.cams, None,
                      paper=P.rank_bound)
@@ -120,7 +121,7 @@ def c29_cases(run, draw):
     for m in (3, 4, 5):
         sc = cf.generic_scene(m, draw, extra_lines_per_view=2)
         xs = cf.images_of(sc, m)
-        run.rank(f"view {m} occluded m={m}", _occluded_M_p, xs, sc.cams, paper=1)
+        run.rank(f"view {m} occluded m={m}", _occluded_M_p, xs, sc.cams, paper=1, certify_bound=1)
         lines = {i: sc.lines_through_point(i) for i in range(2, m + 1)}
         Dp = {i: (hat(xs[i]) if i != 2 else sp.Matrix.vstack(*[l.T for l in lines[2]])) for i in range(2, m + 1)}
         run.rank(f"view 2's point replaced by two lines m={m}", multiple_view_matrix, xs[1], Dp, sc.cams, paper=1)
