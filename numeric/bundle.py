@@ -15,6 +15,12 @@ Residuals, whitened by the noise model of :mod:`numeric.cubes` (so least squares
 ``scipy.optimize.least_squares`` (Levenberg-Marquardt) with the Jacobian by finite differences grouped by its
 sparsity pattern. The Cramer-Rao bound is ``(J^T J)^-1`` of the whitened Jacobian at the true scene, mapped to the RMS of
 the experiment's error measures (rotation angle, translation direction angle, structure %).
+
+Status: a prototype, not yet part of ``mvrank simulate``. Measured at 3 px on 10 trials started from Algorithm 1:
+most end at 0.25-0.6 degrees of rotation error against a CRB of 0.38 degrees RMS, but some end far off (a local
+minimum with a cost far above the cost at the truth), and one solve takes 0.4-0.6 s. ``bundle_adjust_lm`` has
+analytic Jacobians (checked against finite differences to 5e-8 relative) but its step control still stalls on some
+trials. Both need work before bundle adjustment can be the experiment's accuracy reference.
 """
 from __future__ import annotations
 
@@ -154,3 +160,110 @@ def cramer_rao(prob_at_truth: Problem, R, T, X) -> dict:
     alpha = X[:, 2] / X[0, 2]
     out["structure %"] = float(100 * np.sqrt(np.trace(C[np.ix_(zc, zc)])) / X[0, 2] / np.linalg.norm(alpha))
     return out
+
+
+# ---------------------------------------------------------------- Levenberg-Marquardt with analytic Jacobians
+def _residuals_and_jacobian(prob: Problem, R, T, X, z0: float, want_jac: bool = True):
+    """Whitened residuals and their Jacobian with respect to (d omega_i, T_i for views 2..m; u, v of corner 0;
+    X_j for j >= 1), rotations updated as R <- exp(hat(d omega)) R (the derivative at d omega = 0)."""
+    m, n = prob.points.shape[:2]
+    E = len(prob.edges)
+    k = 3 * (m - 1)
+    npar = 2 * k + 2 + 3 * (n - 1)
+    cams = [(np.eye(3), np.zeros(3))] + list(zip(R, T))
+    res, jac = [], []
+    a, b = prob.edges[:, 0], prob.edges[:, 1]
+
+    def point_block(j_idx, M):
+        """Place d(res)/dX_j (rows, 3) for corners j_idx into the parameter columns (rows, npar)."""
+        out = np.zeros(M.shape[:-2] + (M.shape[-2], npar))
+        for jj in np.unique(j_idx):
+            sel = j_idx == jj
+            if jj == 0:
+                out[sel, :, 2 * k:2 * k + 2] += M[sel][..., :2] * z0
+            else:
+                c = 2 * k + 2 + 3 * (jj - 1)
+                out[sel, :, c:c + 3] += M[sel]
+        return out
+    for i, (Ri, Ti) in enumerate(cams):
+        Y = X @ Ri.T + Ti
+        proj = Y[:, :2] / Y[:, 2:3]
+        res.append(((proj - prob.points[i, :, :2]) / prob.sigma_point).ravel())
+        if want_jac:
+            z = Y[:, 2]
+            dP = np.zeros((n, 2, 3))
+            dP[:, 0, 0] = dP[:, 1, 1] = 1 / z
+            dP[:, 0, 2], dP[:, 1, 2] = -Y[:, 0] / z ** 2, -Y[:, 1] / z ** 2
+            dP /= prob.sigma_point
+            J = point_block(np.arange(n), dP @ Ri)
+            if i:
+                J[:, :, 3 * (i - 1):3 * i] = dP @ (-_hat_all(Y - Ti))
+                J[:, :, k + 3 * (i - 1):k + 3 * i] = dP
+            jac.append(J.reshape(2 * n, npar))
+        if prob.use_lines:
+            nv = np.cross(Y[a], Y[b])
+            nn = np.linalg.norm(nv, axis=1, keepdims=True)
+            lh = nv / nn
+            l = prob.lines[i]
+            s = np.sign(np.sum(l * lh, axis=1))
+            w = prob.sigma_line / np.sqrt(2)
+            res.append(((l - s[:, None] * lh) / w).ravel())
+            if want_jac:
+                dl = -(s[:, None, None] / w) * (np.eye(3) - lh[:, :, None] * lh[:, None, :]) / nn[:, :, None]
+                dA, dB = dl @ (-_hat_all(Y[b])), dl @ _hat_all(Y[a])
+                J = point_block(a, dA @ Ri) + point_block(b, dB @ Ri)
+                if i:
+                    J[:, :, 3 * (i - 1):3 * i] = dA @ (-_hat_all(Y[a] - Ti)) + dB @ (-_hat_all(Y[b] - Ti))
+                    J[:, :, k + 3 * (i - 1):k + 3 * i] = dA + dB
+                jac.append(J.reshape(3 * E, npar))
+    r = np.concatenate(res)
+    return (r, np.vstack(jac)) if want_jac else (r, None)
+
+
+def _hat_all(v):
+    return hat(v)
+
+
+def _apply(R, T, X, z0, d, m, n):
+    k = 3 * (m - 1)
+    R2 = [_rodrigues(d[3 * i:3 * i + 3]) @ R[i] for i in range(m - 1)]
+    T2 = T + d[k:2 * k].reshape(-1, 3)
+    X2 = X.copy()
+    X2[0] = z0 * np.r_[X[0, :2] / X[0, 2] + d[2 * k:2 * k + 2], 1.0]
+    X2[1:] = X[1:] + d[2 * k + 2:].reshape(-1, 3)
+    return R2, T2, X2
+
+
+def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = 100, tol: float = 1e-10) -> BAResult:
+    """Levenberg-Marquardt on the whitened residuals with analytic Jacobians (rotations updated multiplicatively);
+    ``converged``: the relative decrease of the cost fell below ``tol`` before ``max_iter``."""
+    m, n = prob.points.shape[:2]
+    R, T, X = [np.asarray(r, float) for r in R0], np.array(T0, float), np.array(X0, float)
+    z0 = X[0, 2]
+    r, J = _residuals_and_jacobian(prob, R, T, X, z0)
+    cost = 0.5 * r @ r
+    mu, converged, it = 1e-3, False, 0
+    for it in range(1, max_iter + 1):
+        H, g = J.T @ J, J.T @ r
+        D = np.diag(np.diag(H))
+        while True:
+            d = np.linalg.solve(H + mu * D, -g)
+            Rn, Tn, Xn = _apply(R, T, X, z0, d, m, n)
+            rn, _ = _residuals_and_jacobian(prob, Rn, Tn, Xn, z0, want_jac=False)
+            cn = 0.5 * rn @ rn
+            if cn < cost:
+                mu = max(mu / 3, 1e-12)
+                break
+            mu *= 4
+            if mu > 1e12:
+                break
+        if cn >= cost:
+            converged = True
+            break
+        small = cost - cn <= tol * cost
+        R, T, X, cost = Rn, Tn, Xn, cn
+        r, J = _residuals_and_jacobian(prob, R, T, X, z0)
+        if small:
+            converged = True
+            break
+    return BAResult(R, T, X, X[:, 2] / X[0, 2], converged, it, float(cost))
