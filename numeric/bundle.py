@@ -8,9 +8,10 @@ corners: the incidences of (60) are the parametrisation, and lines add no parame
 Residuals, whitened by the noise model of :mod:`numeric.cubes` (so least squares is maximum likelihood):
 
 * a point: its reprojection error in both image coordinates, over the point noise (pixels);
-* a line: ``l - s l^`` with ``l^`` the coimage through the projected corners, ``s = sign(l . l^)``, over
-  ``sigma_l / sqrt 2``: the measured coimage is the true one turned by a Gaussian angle ``sigma_l`` about a random
-  axis orthogonal to it, whose tangent-plane covariance is ``sigma_l^2 / 2`` per direction.
+* a line: ``l - (l . l^) l^`` with ``l^`` the unit coimage through the projected corners (the part of the measured
+  ``l`` off ``+-l^``: smooth, and blind to the sign of a coimage), over ``sigma_l / sqrt 2``: the measured coimage is
+  the true one turned by a Gaussian angle ``sigma_l`` about a random axis orthogonal to it, whose tangent-plane
+  covariance is ``sigma_l^2 / 2`` per direction.
 
 ``scipy.optimize.least_squares`` (Levenberg-Marquardt) with the Jacobian by finite differences grouped by its
 sparsity pattern. The Cramer-Rao bound is ``(J^T J)^-1`` of the whitened Jacobian at the true scene, mapped to the RMS of
@@ -80,8 +81,8 @@ class Model:
                 lh = np.cross(Y[a], Y[b])
                 lh /= np.linalg.norm(lh, axis=1, keepdims=True)
                 l = self.p.lines[i]
-                s = np.sign(np.sum(l * lh, axis=1, keepdims=True))
-                out.append(((l - s * lh) / (self.p.sigma_line / np.sqrt(2))).ravel())
+                c = np.sum(l * lh, axis=1, keepdims=True)
+                out.append(((l - c * lh) / (self.p.sigma_line / np.sqrt(2))).ravel())
         return np.concatenate(out)
 
     def sparsity(self):
@@ -205,11 +206,12 @@ def _residuals_and_jacobian(prob: Problem, R, T, X, z0: float, want_jac: bool = 
             nn = np.linalg.norm(nv, axis=1, keepdims=True)
             lh = nv / nn
             l = prob.lines[i]
-            s = np.sign(np.sum(l * lh, axis=1))
+            c = np.sum(l * lh, axis=1)
             w = prob.sigma_line / np.sqrt(2)
-            res.append(((l - s[:, None] * lh) / w).ravel())
+            res.append(((l - c[:, None] * lh) / w).ravel())
             if want_jac:
-                dl = -(s[:, None, None] / w) * (np.eye(3) - lh[:, :, None] * lh[:, None, :]) / nn[:, :, None]
+                drdl = -(lh[:, :, None] * l[:, None, :] + c[:, None, None] * np.eye(3)) / w
+                dl = drdl @ ((np.eye(3) - lh[:, :, None] * lh[:, None, :]) / nn[:, :, None])
                 dA, dB = dl @ (-_hat_all(Y[b])), dl @ _hat_all(Y[a])
                 J = point_block(a, dA @ Ri) + point_block(b, dB @ Ri)
                 if i:
