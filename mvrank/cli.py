@@ -254,8 +254,9 @@ def cmd_verify(args) -> int:
 
 def _simulate_level(job):
     from numeric import cubes, simulation
-    px, trials, seed, cfg = job
-    return simulation.run_level(px, trials, seed, cubes.SceneConfig(**cfg))
+    px, trials, seed, cfg, methods = job
+    config = cubes.SceneConfig(**cfg)
+    return simulation.run_level(px, trials, seed, config, methods), simulation.cramer_rao_level(px, config)
 
 
 def cmd_simulate(args) -> int:
@@ -273,15 +274,21 @@ def cmd_simulate(args) -> int:
     if not (math.isfinite(args.line_noise) and 0 <= args.line_noise <= 10):
         raise UsageError(f"--line-noise: degrees at 5 px, from 0 to 10 (got {args.line_noise})")
     cfg = {"rotated": args.rotated_cubes, "line_noise_deg": args.line_noise, "edge_measurement": args.edges}
+    methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+    bad = [m for m in methods if m not in simulation.ALL_METHODS]
+    if bad or not methods:
+        raise UsageError(f"--methods: choose from {','.join(simulation.ALL_METHODS)} (got {args.methods!r})")
+    if "points" not in methods or "mixed" not in methods:
+        methods = tuple(dict.fromkeys(methods + ("points", "mixed")))  # the paired comparison needs both
     out = _out_dir(args, True)
     t0 = time.perf_counter()
-    per_level = {}
-    jobs = [(px, args.trials, args.seed, cfg) for px in levels]
-    for (px, *_), res in _run_pool(_simulate_level, jobs, min(args.jobs, len(jobs))):
-        per_level[str(px)] = res
+    per_level, bounds = {}, {}
+    jobs = [(px, args.trials, args.seed, cfg, methods) for px in levels]
+    for (px, *_), (res, bound) in _run_pool(_simulate_level, jobs, min(args.jobs, len(jobs))):
+        per_level[str(px)], bounds[str(px)] = res, bound
         s = simulation.summarise(res)
         _progress(f"{px} px: median rotation 1-2 " + ", ".join(f"{m} {s[m]['rotation 1-2']['median']:.3f}"
-                                                           for m in simulation.METHODS)
+                                                           for m in methods)
                   + f" deg; converged points {s['points']['converged share']:.0%}, mixed {s['mixed']['converged share']:.0%}")
     per_level = {str(px): per_level[str(px)] for px in levels}
     config = cubes.SceneConfig(**cfg)
@@ -315,7 +322,17 @@ def cmd_simulate(args) -> int:
         md.append(f"| {r['point_noise_px']:g} | {r['method']} | {r['motion']} | {q(r['rotation_deg'])} | "
                   f"{q(r['translation_deg'])} | {q(r['structure_pct'])} | {conv} |")
     command = f"mvrank simulate --trials {args.trials} --levels {args.levels} --seed {args.seed}"
-    results = {"config": doc["config"], "rows": rows, "paired_points_minus_mixed": paired}
+    doc["config"]["methods"] = list(methods)
+    results = {"config": doc["config"], "rows": rows, "paired_points_minus_mixed": paired,
+               "cramer_rao_rms": {px: bounds[px] for px in doc["summary"]}}
+    md += ["", "RMS error over the Cramer-Rao bound of the noise model (1 = efficient):", "",
+           "| px | method | rotation 1-2 | translation 1-2 | structure |", "|---|---|---|---|---|"]
+    for px, summ in doc["summary"].items():
+        if not bounds[px]:
+            continue
+        for method, row in summ.items():
+            ratio = [row[k]["rms"] / bounds[px][k] for k in ("rotation 1-2", "translation 1-2", "structure %")]
+            md.append(f"| {float(px):g} | {method} | " + " | ".join(f"{v:.3g}" for v in ratio) + " |")
     write_atomically({out / "results.json": strict_json(results, indent=1) + "\n",
                       out / "trials.jsonl": "\n".join(lines) + "\n", out / "simulation.md": "\n".join(md) + "\n",
                       out / "mvrank-run.json": manifest(command, True)})
@@ -379,6 +396,9 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--rotated-cubes", action="store_true", help="turn each cube about its centre (default: axis-aligned)")
     sm.add_argument("--edges", choices=["once", "per-corner"], default="once", help="each edge one image line shared by its "
                     "corners, or measured separately at each corner (default: once)")
+    sm.add_argument("--methods", default=",".join(("eight-point", "points", "mixed", "bundle-adjustment")),
+                    help="comma-separated, of eight-point, points, mixed, bundle-adjustment (points and mixed are always "
+                    "run: the paired comparison needs them) (default: all four)")
     sm.add_argument("--jobs", type=jobs, default=2, help=f"worker processes over the levels, {L.JOBS[0]}..{L.JOBS[1]} "
                     "(default: 2)")
     sm.add_argument("--out", default="mvrank-out/simulation", help="output directory (default: mvrank-out/simulation)")

@@ -172,58 +172,49 @@ def _residuals_and_jacobian(prob: Problem, R, T, X, z0: float, want_jac: bool = 
     k = 3 * (m - 1)
     npar = 2 * k + 2 + 3 * (n - 1)
     cams = [(np.eye(3), np.zeros(3))] + list(zip(R, T))
-    res, jac = [], []
     a, b = prob.edges[:, 0], prob.edges[:, 1]
-
-    def point_block(j_idx, M):
-        """Place d(res)/dX_j (rows, 3) for corners j_idx into the parameter columns (rows, npar)."""
-        out = np.zeros(M.shape[:-2] + (M.shape[-2], npar))
-        for jj in np.unique(j_idx):
-            sel = j_idx == jj
-            if jj == 0:
-                out[sel, :, 2 * k:2 * k + 2] += M[sel][..., :2] * z0
-            else:
-                c = 2 * k + 2 + 3 * (jj - 1)
-                out[sel, :, c:c + 3] += M[sel]
-        return out
+    # the parameter columns of each corner's coordinates; corner 0's depth is the gauge (a dummy column npar)
+    C = np.vstack([[2 * k, 2 * k + 1, npar], 2 * k + 2 + np.arange(3 * (n - 1)).reshape(-1, 3)])
+    scale = np.ones((n, 3))
+    scale[0] = z0
+    per_view = 2 * n + (3 * E if prob.use_lines else 0)
+    res = np.zeros(m * per_view)
+    J = np.zeros((m * per_view, npar + 1)) if want_jac else None
     for i, (Ri, Ti) in enumerate(cams):
+        o = i * per_view
         Y = X @ Ri.T + Ti
-        proj = Y[:, :2] / Y[:, 2:3]
-        res.append(((proj - prob.points[i, :, :2]) / prob.sigma_point).ravel())
+        res[o:o + 2 * n] = ((Y[:, :2] / Y[:, 2:3] - prob.points[i, :, :2]) / prob.sigma_point).ravel()
         if want_jac:
             z = Y[:, 2]
             dP = np.zeros((n, 2, 3))
             dP[:, 0, 0] = dP[:, 1, 1] = 1 / z
             dP[:, 0, 2], dP[:, 1, 2] = -Y[:, 0] / z ** 2, -Y[:, 1] / z ** 2
             dP /= prob.sigma_point
-            J = point_block(np.arange(n), dP @ Ri)
+            rows = o + np.arange(2 * n).reshape(n, 2)
+            J[rows[:, :, None], C[:, None, :]] = (dP @ Ri) * scale[:, None, :]
             if i:
-                J[:, :, 3 * (i - 1):3 * i] = dP @ (-_hat_all(Y - Ti))
-                J[:, :, k + 3 * (i - 1):k + 3 * i] = dP
-            jac.append(J.reshape(2 * n, npar))
+                J[rows, 3 * (i - 1):3 * i] = dP @ (-hat(Y - Ti))
+                J[rows, k + 3 * (i - 1):k + 3 * i] = dP
         if prob.use_lines:
+            o2 = o + 2 * n
             nv = np.cross(Y[a], Y[b])
             nn = np.linalg.norm(nv, axis=1, keepdims=True)
             lh = nv / nn
             l = prob.lines[i]
             c = np.sum(l * lh, axis=1)
             w = prob.sigma_line / np.sqrt(2)
-            res.append(((l - c[:, None] * lh) / w).ravel())
+            res[o2:o2 + 3 * E] = ((l - c[:, None] * lh) / w).ravel()
             if want_jac:
                 drdl = -(lh[:, :, None] * l[:, None, :] + c[:, None, None] * np.eye(3)) / w
                 dl = drdl @ ((np.eye(3) - lh[:, :, None] * lh[:, None, :]) / nn[:, :, None])
-                dA, dB = dl @ (-_hat_all(Y[b])), dl @ _hat_all(Y[a])
-                J = point_block(a, dA @ Ri) + point_block(b, dB @ Ri)
+                dA, dB = dl @ (-hat(Y[b])), dl @ hat(Y[a])
+                rows = o2 + np.arange(3 * E).reshape(E, 3)
+                J[rows[:, :, None], C[a][:, None, :]] += (dA @ Ri) * scale[a][:, None, :]
+                J[rows[:, :, None], C[b][:, None, :]] += (dB @ Ri) * scale[b][:, None, :]
                 if i:
-                    J[:, :, 3 * (i - 1):3 * i] = dA @ (-_hat_all(Y[a] - Ti)) + dB @ (-_hat_all(Y[b] - Ti))
-                    J[:, :, k + 3 * (i - 1):k + 3 * i] = dA + dB
-                jac.append(J.reshape(3 * E, npar))
-    r = np.concatenate(res)
-    return (r, np.vstack(jac)) if want_jac else (r, None)
-
-
-def _hat_all(v):
-    return hat(v)
+                    J[rows, 3 * (i - 1):3 * i] = dA @ (-hat(Y[a] - Ti)) + dB @ (-hat(Y[b] - Ti))
+                    J[rows, k + 3 * (i - 1):k + 3 * i] = dA + dB
+    return (res, J[:, :npar]) if want_jac else (res, None)
 
 
 def _apply(R, T, X, z0, d, m, n):

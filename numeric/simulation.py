@@ -5,7 +5,9 @@ results). Trial ``t`` of noise level ``px`` draws its noise from ``numpy.random.
 t])``, so any subset of levels reproduces the same trials. Methods, all on the same noisy data: ``eight-point``
 (Hartley-normalised, projected onto the essential matrices, cheirality; its structure from the two-view depths),
 and Algorithm 1 with ``points`` only and with ``mixed`` features, both started from that eight-point estimate (as
-in the paper). Errors, as in the paper: rotation ``arccos((tr(R R~^T) - 1) / 2)`` in degrees, translation the
+in the paper). ``bundle-adjustment`` (:mod:`numeric.bundle`, maximum likelihood over motions and corners with the
+edges through their corners, started from Algorithm 1 with mixed features) is the practitioner's reference, and
+:func:`cramer_rao_level` the bound any unbiased estimator's RMS error must exceed. Errors, as in the paper: rotation ``arccos((tr(R R~^T) - 1) / 2)`` in degrees, translation the
 angle between T and T~ in degrees, structure ``100 |alpha - alpha~| / |alpha|`` percent. Every trial is kept: its
 iterations, whether Algorithm 1 converged and whether every final depth is positive; the summaries give the
 converged share, medians, quartiles and 90th percentiles beside the means.
@@ -23,6 +25,7 @@ from . import batch, cubes
 
 LEVELS_PX = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0)
 METHODS = ("eight-point", "points", "mixed")
+ALL_METHODS = METHODS + ("bundle-adjustment",)
 EPS, MAX_ITER = 1e-8, 100
 
 
@@ -49,10 +52,52 @@ def errors(R, T, alpha, truth, alpha_true) -> dict:
     return out
 
 
-def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cubes.SceneConfig()) -> dict:
-    """Every method on ``trials`` noisy observations at ``px`` pixels: ``{method: {measure or flag: array}}``."""
+def _weights(px: float, config: cubes.SceneConfig) -> tuple[float, float]:
+    """The noise of the level (point: focal units; line: radians); at 0 px the ratio of the 1 px level."""
+    lev = px if px > 0 else 1.0
+    return lev * config.pixel, float(np.radians(config.line_noise_deg * lev / 5))
+
+
+def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float) -> dict:
+    """Bundle adjustment of every trial, started from Algorithm 1 (mixed) with its depths made positive."""
+    from .bundle import Problem, bundle_adjust_lm
+    _, edges = cubes.scene_corners(config)
+    edges = np.array(edges)
+    sp, sl = _weights(px, config)
+    B, m, n = P.shape[:3]
+    R, T, A = np.zeros((B, m - 1, 3, 3)), np.zeros((B, m - 1, 3)), np.zeros((B, n))
+    it, conv = np.zeros(B, int), np.zeros(B, bool)
+    for t in range(B):
+        x1 = P[t, 0] / P[t, 0, :, 2:3]
+        res = bundle_adjust_lm(Problem(P[t], U[t], edges, sp, sl), list(start.R[t]), start.T[t],
+                               np.abs(start.alpha[t])[:, None] * x1)
+        R[t], T[t], A[t], it[t], conv[t] = np.array(res.R), res.T, res.alpha, res.iterations, res.converged
+    return {"R": R, "T": T, "alpha": A, "iterations": it, "converged": conv}
+
+
+def cramer_rao_level(px: float, config: cubes.SceneConfig = cubes.SceneConfig()) -> dict:
+    """The Cramer-Rao bound (RMS) of each error measure at this noise, from the whitened Jacobian at the truth."""
+    from .bundle import Problem, cramer_rao
+    if px == 0:
+        return {}
+    X, edges = cubes.scene_corners(config)
+    cams = [(np.eye(3), np.zeros(3))] + cubes.cameras()
+    Y = [X @ R.T + T for R, T in cams]
+    e = np.array(edges)
+    lines = np.array([np.cross(y[e[:, 0]], y[e[:, 1]]) / np.linalg.norm(np.cross(y[e[:, 0]], y[e[:, 1]]), axis=1,
+                                                                          keepdims=True) for y in Y])
+    sp, sl = _weights(px, config)
+    prob = Problem(np.array([y / y[:, 2:3] for y in Y]), lines, e, sp, sl)
+    z0 = X[0, 2]
+    return cramer_rao(prob, [R for R, _ in cams[1:]], np.array([T / z0 for _, T in cams[1:]]), X / z0)
+
+
+def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cubes.SceneConfig(),
+              methods=METHODS) -> dict:
+    """The methods on ``trials`` noisy observations at ``px`` pixels: ``{method: {measure or flag: array}}``."""
     obs = [cubes.observe(px, trial_rng(seed, px, t), config) for t in range(trials)]
     P, L = np.array([o[0] for o in obs]), np.array([o[1] for o in obs])
+    U = np.array([o[2] for o in obs])
     z = cubes.scene_depths(config)
     alpha_true = z / z[0]
     truth = cubes.cameras()
@@ -66,11 +111,16 @@ def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cub
         r = batch.algorithm1(P, lines, EPS, MAX_ITER, start=(R2, T2))
         out[name] = {**errors(r.R, r.T, r.alpha, truth, alpha_true), "iterations": r.iterations,
                      "converged": r.converged, "positive depths": r.positive}
-    return out
+        if name == "mixed" and "bundle-adjustment" in methods:
+            ba = bundle_adjustment(P, U, r, config, px)
+            out["bundle-adjustment"] = {**errors(ba["R"], ba["T"], ba["alpha"], truth, alpha_true),
+                                        "iterations": ba["iterations"], "converged": ba["converged"],
+                                        "positive depths": np.all(ba["alpha"] > 0, axis=1)}
+    return {k: v for k, v in out.items() if k in methods}
 
 
 def _stats(v: np.ndarray) -> dict:
-    return {"mean": float(np.mean(v)), "median": float(np.median(v)), "p25": float(np.percentile(v, 25)),
+    return {"mean": float(np.mean(v)), "rms": float(np.sqrt(np.mean(np.square(v)))), "median": float(np.median(v)), "p25": float(np.percentile(v, 25)),
             "p75": float(np.percentile(v, 75)), "p90": float(np.percentile(v, 90))}
 
 
@@ -87,15 +137,15 @@ def summarise(level: dict) -> dict:
 
 
 def run(levels=LEVELS_PX, trials: int = 50, seed: int = 7, config: cubes.SceneConfig = cubes.SceneConfig(),
-        progress=None) -> dict:
+        progress=None, methods=METHODS) -> dict:
     per_level, summary = {}, {}
     for px in levels:
-        per_level[str(px)] = run_level(px, trials, seed, config)
+        per_level[str(px)] = run_level(px, trials, seed, config, methods)
         summary[str(px)] = summarise(per_level[str(px)])
         if progress:
             s = summary[str(px)]
             progress(f"{px} px: median rotation 1-2 " + ", ".join(f"{m} {s[m]['rotation 1-2']['median']:.3f}"
-                                                                 for m in METHODS) + " deg; converged "
+                                                                 for m in methods) + " deg; converged "
                      + ", ".join(f"{m} {s[m]['converged share']:.0%}" for m in ("points", "mixed")))
     return {"config": {"seed": seed, "trials": trials, "levels_px": list(levels), "eps": EPS, "max_iter": MAX_ITER,
                        "seeding": "numpy SeedSequence([seed, round(1000 * px), trial])", "scene": config.as_dict()},
