@@ -336,8 +336,10 @@ def cmd_simulate(args) -> int:
     write_atomically({out / "results.json": strict_json(results, indent=1) + "\n",
                       out / "trials.jsonl": "\n".join(lines) + "\n", out / "simulation.md": "\n".join(md) + "\n",
                       out / "mvrank-run.json": manifest(command, True)})
-    _progress(f"wrote {out / 'results.json'}, {out / 'trials.jsonl'}, {out / 'simulation.md'} "
-              f"in {time.perf_counter() - t0:.1f} s")
+    from numeric.plots import plot_experiment
+    plots = plot_experiment(results, out)
+    _progress(f"wrote {out / 'results.json'}, {out / 'trials.jsonl'}, {out / 'simulation.md'}, "
+              f"{', '.join(p.name for p in plots)} in {time.perf_counter() - t0:.1f} s")
     return 0
 
 

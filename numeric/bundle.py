@@ -229,7 +229,8 @@ def _apply(R, T, X, z0, d, m, n):
 
 def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = 100, tol: float = 1e-10) -> BAResult:
     """Levenberg-Marquardt on the whitened residuals with analytic Jacobians (rotations updated multiplicatively);
-    ``converged``: the relative decrease of the cost fell below ``tol`` before ``max_iter``."""
+    ``converged``: the relative decrease of the cost fell below ``tol`` before ``max_iter``, at a minimum the noise
+    explains (2 cost at most twice its expectation, residuals - parameters) with every corner in front of view 1."""
     m, n = prob.points.shape[:2]
     R, T, X = [np.asarray(r, float) for r in R0], np.array(T0, float), np.array(X0, float)
     z0 = X[0, 2]
@@ -259,4 +260,7 @@ def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = 100, tol: float 
         if small:
             converged = True
             break
-    return BAResult(R, T, X, X[:, 2] / X[0, 2], converged, it, float(cost))
+    # a minimum the noise explains: 2 cost is chi^2 with (residuals - parameters) degrees of freedom
+    dof = len(r) - J.shape[1]
+    plausible = 2 * cost <= 2 * dof and bool(np.all(X[:, 2] > 0))
+    return BAResult(R, T, X, X[:, 2] / X[0, 2], converged and plausible, it, float(cost))
