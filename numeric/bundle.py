@@ -79,7 +79,7 @@ class Model:
             out.append(((Y[:, :2] / Y[:, 2:3] - self.p.points[i, :, :2]) / self.p.sigma_point).ravel())
             if self.p.use_lines:
                 lh = np.cross(Y[a], Y[b])
-                lh /= np.linalg.norm(lh, axis=1, keepdims=True)
+                lh /= np.maximum(np.linalg.norm(lh, axis=1, keepdims=True), 1e-300)
                 l = self.p.lines[i]
                 c = np.sum(l * lh, axis=1, keepdims=True)
                 out.append(((l - c * lh) / (self.p.sigma_line / np.sqrt(2))).ravel())
@@ -198,7 +198,7 @@ def _residuals_and_jacobian(prob: Problem, R, T, X, z0: float, want_jac: bool = 
         if prob.use_lines:
             o2 = o + 2 * n
             nv = np.cross(Y[a], Y[b])
-            nn = np.linalg.norm(nv, axis=1, keepdims=True)
+            nn = np.maximum(np.linalg.norm(nv, axis=1, keepdims=True), 1e-300)  # corners collapsed: a diverged step
             lh = nv / nn
             l = prob.lines[i]
             c = np.sum(l * lh, axis=1)

@@ -70,3 +70,25 @@ def test_batched_algorithm1_is_the_reference_algorithm1():
         assert ref.iterations == r.iterations[k]
         assert max(np.abs(ref.motions[i][0] - r.R[k, i]).max() for i in range(3)) < 1e-9
         assert np.abs(ref.depths - r.alpha[k]).max() < 1e-9
+
+
+def test_every_method_recovers_the_noise_free_cube_scene():
+    """At 0 px: eight-point, Algorithm 1 (points, mixed) and bundle adjustment to rounding error (the arccos of the
+    rotation error reads ~1e-6 degrees from rounding alone; the other measures ~1e-10)."""
+    from numeric.simulation import ALL_METHODS, run_level, summarise
+    s = summarise(run_level(0.0, 2, 3, methods=ALL_METHODS))
+    for method, row in s.items():
+        for key, v in row.items():
+            if isinstance(v, dict):
+                assert v["p90"] < (1e-5 if key.startswith("rotation") else 1e-8), (method, key, v)
+
+
+def test_bundle_adjustment_is_near_the_cramer_rao_bound_at_low_noise():
+    """At 1 px, 30 trials: bundle adjustment's RMS rotation and translation errors are within a factor 1.6 of the
+    Cramer-Rao bound (sampling spread of an RMS over 30 trials included), Algorithm 1's are more than 3 times it."""
+    from numeric.simulation import ALL_METHODS, cramer_rao_level, run_level, summarise
+    s = summarise(run_level(1.0, 30, 11, methods=ALL_METHODS))
+    crb = cramer_rao_level(1.0)
+    for key in ("rotation 1-2", "translation 1-2"):
+        assert s["bundle-adjustment"][key]["rms"] < 1.6 * crb[key], (key, s["bundle-adjustment"][key], crb[key])
+        assert s["mixed"][key]["rms"] > 3 * crb[key]
