@@ -42,8 +42,9 @@ def _angle(T, Tt):
     return np.degrees(np.arccos(np.clip(c, -1, 1)))
 
 
+@np.errstate(over="ignore", invalid="ignore")
 def errors(R, T, alpha, truth, alpha_true) -> dict:
-    """Per trial (arrays over the batch): the paper's error measures."""
+    """Per trial (arrays over the batch): the paper's error measures (a diverged estimate may give inf)."""
     out = {}
     for k, (Rt, Tt) in enumerate(truth):
         out[f"rotation 1-{k + 2}"] = _rotation_error(R[:, k], Rt)
@@ -119,6 +120,7 @@ def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cub
     return {k: v for k, v in out.items() if k in methods}
 
 
+@np.errstate(over="ignore", invalid="ignore")
 def _stats(v: np.ndarray) -> dict:
     return {"mean": float(np.mean(v)), "rms": float(np.sqrt(np.mean(np.square(v)))), "median": float(np.median(v)), "p25": float(np.percentile(v, 25)),
             "p75": float(np.percentile(v, 75)), "p90": float(np.percentile(v, 90))}
