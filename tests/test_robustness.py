@@ -26,7 +26,7 @@ def _one_error_line(capsys, needle=""):
 
 # ---------------------------------------------------------------- Ctrl-C
 @pytest.mark.parametrize("argv", [["tables", "--views", "5", "--jobs", "2"], ["verify"], ["precision"],
-                                  ["simulate", "--trials", "1000"]], ids=["tables", "verify", "precision", "simulate"])
+                                  ["simulate", "--trials", "1000", "--methods", "points,mixed"]], ids=["tables", "verify", "precision", "simulate"])
 @pytest.mark.parametrize("group", [False, True], ids=["main-process", "process-group"])
 def test_one_sigint_stops_the_command_quickly_without_traceback_or_output(argv, group, tmp_path):
     out = tmp_path / "out"
