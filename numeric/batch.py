@@ -79,6 +79,35 @@ def eight_point(x1: np.ndarray, x2: np.ndarray, normalise: bool = True):
     return best_R, best_T
 
 
+def rotation_only_residual(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """(B,) median angle (radians) left by the best pure rotation x2 ~ R x1 (Kabsch on the unit rays): 0 when views 1
+    and 2 differ by a rotation only (no translation, or every point at infinity), where E, and so Algorithm 1's
+    start, is undefined."""
+    a = x1 / np.linalg.norm(x1, axis=-1, keepdims=True)
+    b = x2 / np.linalg.norm(x2, axis=-1, keepdims=True)
+    U, _, Vt = np.linalg.svd(np.einsum("bni,bnj->bij", b, a))
+    D = np.ones((len(a), 3))
+    D[:, 2] = np.sign(np.linalg.det(U @ Vt))
+    R = U @ (D[:, :, None] * Vt)
+    return np.median(np.linalg.norm(np.cross(b, np.einsum("bij,bnj->bni", R, a)), axis=-1), axis=1)
+
+
+class DegenerateInput(ValueError):
+    """Input Algorithm 1 cannot start from: fewer than 8 corners, or views 1 and 2 related by a rotation only."""
+
+
+def check_input(points: np.ndarray, tol: float = 1e-9) -> None:
+    """Refuse what the eight-point start cannot use (raises :class:`DegenerateInput` naming the trials)."""
+    if points.shape[2] < 8:
+        raise DegenerateInput(f"Algorithm 1 starts from the eight-point algorithm: at least 8 corners are needed "
+                              f"(got {points.shape[2]})")
+    par = rotation_only_residual(points[:, 0], points[:, 1])
+    bad = np.flatnonzero(par < tol)
+    if len(bad):
+        raise DegenerateInput(f"views 1 and 2 differ by a rotation only (no translation) in trial(s) {bad[:5].tolist()}: "
+                              f"the essential matrix and the depths are undefined")
+
+
 def project_motion(v: np.ndarray):
     """(63)-(64) for (B, 12) null vectors [vec(R~); T~] -> R in SO(3), T."""
     Rt, Tt = v[:, :9].reshape(-1, 3, 3), v[:, 9:]
@@ -109,6 +138,8 @@ def algorithm1(points: np.ndarray, lines: np.ndarray | None = None, eps: float =
                normalise: bool = True, start=None) -> BatchResult:
     """Algorithm 1 for every trial; ``start`` = (R2, T2) replaces the eight-point initialisation."""
     B, m, n, _ = points.shape
+    if start is None:
+        check_input(points)
     x1 = points[:, 0] / points[:, 0, :, 2:3]
     R2, T2 = start if start is not None else eight_point(x1, points[:, 1], normalise)
     lam = depths_two_view(x1, points[:, 1], R2, T2)

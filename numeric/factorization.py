@@ -96,6 +96,8 @@ def algorithm1(points, lines=None, eps: float = 1e-12, max_iter: int = 200) -> R
     x1s = [np.asarray(p, float) for p in points[0]]
     pts = [[np.asarray(p, float) for p in view] for view in points]
     lns = [[[np.asarray(l, float) for l in ls] for ls in view] for view in lines]
+    from .batch import check_input
+    check_input(np.array(pts)[None])
     R2, T2 = eight_point(np.array(x1s), np.array(pts[1]))
     lam = depths_two_view(x1s, pts[1], R2, T2)
     T2 = T2 / lam[0]

@@ -92,3 +92,49 @@ def test_bundle_adjustment_is_near_the_cramer_rao_bound_at_low_noise():
     for key in ("rotation 1-2", "translation 1-2"):
         assert s["bundle-adjustment"][key]["rms"] < 1.6 * crb[key], (key, s["bundle-adjustment"][key], crb[key])
         assert s["mixed"][key]["rms"] > 3 * crb[key]
+
+
+def test_degenerate_input_is_refused_not_answered():
+    """Seven corners, or views 1 and 2 related by a rotation only: Algorithm 1 refuses (it used to return an
+    arbitrary null vector, negative depths and NaN angles without a word)."""
+    import numpy as np
+    from numeric import batch
+    from numeric.batch import DegenerateInput
+    from numeric.factorization import algorithm1
+    pts, _ = cubes.images()
+    with pytest.raises(DegenerateInput, match="at least 8 corners"):
+        algorithm1([v[:7] for v in pts])
+    R, _ = cubes.cameras()[0]
+    X = np.array([p for p, _ in cubes.corners_and_edges()])
+    rot = [X / X[:, 2:3]] + [(X @ R.T) / (X @ R.T)[:, 2:3]] * 3
+    with pytest.raises(DegenerateInput, match="rotation only"):
+        algorithm1([list(v) for v in rot])
+    with pytest.raises(DegenerateInput):
+        batch.algorithm1(np.array(rot)[None])
+
+
+def test_bundle_adjustment_recovers_random_scenes_whose_translations_differ_in_length():
+    """Noise-free random scenes, |T_i| = 2, 7, 12, started 2 degrees and 10 % off: back to rounding error."""
+    import numpy as np
+    from numeric.bundle import Problem, bundle_adjust_lm, _rodrigues
+    rng = np.random.default_rng(5)
+    X = np.c_[rng.uniform(-8, 8, (20, 2)), rng.uniform(20, 40, 20)]
+    edges = np.array([(j, j + 1) for j in range(19)])
+    mot = []
+    for k, length in enumerate((2.0, 7.0, 12.0)):
+        a = rng.normal(size=3)
+        R = _rodrigues(np.radians(8 + 4 * k) * a / np.linalg.norm(a))
+        T = rng.normal(size=3)
+        mot.append((R, length * T / np.linalg.norm(T)))
+    cams = [(np.eye(3), np.zeros(3))] + mot
+    Y = [X @ R.T + T for R, T in cams]
+    lines = np.array([np.cross(y[edges[:, 0]], y[edges[:, 1]]) for y in Y])
+    lines /= np.linalg.norm(lines, axis=-1, keepdims=True)
+    prob = Problem(np.array([y / y[:, 2:3] for y in Y]), lines, edges, 1e-3, 1e-3)
+    z0 = X[0, 2]
+    start_R = [_rodrigues(np.radians(2) * np.array([1.0, 0, 0])) @ R for R, _ in mot]
+    res = bundle_adjust_lm(prob, start_R, np.array([1.1 * T / z0 for _, T in mot]), X / z0 * np.r_[1, 1, 1.0])
+    assert res.converged
+    for (R, T), Rh, Th in zip(mot, res.R, res.T):
+        assert np.abs(Rh - R).max() < 1e-9 and np.abs(Th - T / z0).max() < 1e-9
+    assert np.abs(res.X - X / z0).max() < 1e-9
