@@ -322,7 +322,11 @@ def cmd_simulate(args) -> int:
         md.append(f"| {r['point_noise_px']:g} | {r['method']} | {r['motion']} | {q(r['rotation_deg'])} | "
                   f"{q(r['translation_deg'])} | {q(r['structure_pct'])} | {conv} |")
     command = f"mvrank simulate --trials {args.trials} --levels {args.levels} --seed {args.seed}"
+    from numeric.bundle import BA_MAX_ITER
     doc["config"]["methods"] = list(methods)
+    doc["config"]["bundle_adjustment"] = {"max_iter": BA_MAX_ITER, "start": "Algorithm 1 with mixed features, depths "
+                                          "made positive", "converged": "relative cost decrease <= 1e-10 with 2 cost "
+                                          "<= 2 (residuals - parameters) and every depth positive"}
     results = {"config": doc["config"], "rows": rows, "paired_points_minus_mixed": paired,
                "cramer_rao_rms": {px: bounds[px] for px in doc["summary"]}}
     md += ["", "RMS error over the Cramer-Rao bound of the noise model (1 = efficient):", "",

@@ -227,7 +227,10 @@ def _apply(R, T, X, z0, d, m, n):
     return R2, T2, X2
 
 
-def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = 100, tol: float = 1e-10) -> BAResult:
+BA_MAX_ITER = 50
+
+
+def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = BA_MAX_ITER, tol: float = 1e-10) -> BAResult:
     """Levenberg-Marquardt on the whitened residuals with analytic Jacobians (rotations updated multiplicatively);
     ``converged``: the relative decrease of the cost fell below ``tol`` before ``max_iter``, at a minimum the noise
     explains (2 cost at most twice its expectation, residuals - parameters) with every corner in front of view 1."""
@@ -254,7 +257,7 @@ def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = 100, tol: float 
         if cn >= cost:
             converged = True
             break
-        small = cost - cn <= tol * cost
+        small = cost - cn <= tol * cost or np.max(np.abs(d)) < 1e-13 or cn < 1e-24
         R, T, X, cost = Rn, Tn, Xn, cn
         r, J = _residuals_and_jacobian(prob, R, T, X, z0)
         if small:
