@@ -46,6 +46,18 @@ def _progress(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
+def _bar(done: int, total: int, what: str, t0: float) -> None:
+    """A progress bar on stderr when it is a terminal (one redrawn line); nothing otherwise (the per-item lines
+    that the commands print say the same to a log)."""
+    if not sys.stderr.isatty():
+        return
+    width = 30
+    fill = int(width * done / max(total, 1))
+    sys.stderr.write(f"\r[{'#' * fill}{'.' * (width - fill)}] {done}/{total} {what}, {time.perf_counter() - t0:.0f} s"
+                     + ("\n" if done == total else ""))
+    sys.stderr.flush()
+
+
 def _int_in(name: str, lo: int, hi: int):
     def conv(text: str) -> int:
         try:
@@ -163,6 +175,7 @@ def cmd_tables(args) -> int:
     results = {}
     for done, (s, res) in enumerate(_run_pool(build_instance, specs, args.jobs), start=1):
         results[s] = res
+        _bar(done, len(specs), "instances", t0)
         t = res["timing"]
         _progress(f"[{done}/{len(specs)}] {s.id}: {res['record']['counts']['minors']} minor(s) "
                   f"({sum(t.values()):.1f} s CPU: minors {t['minors']:.1f}, classification {t['classification']:.1f})")
@@ -284,8 +297,10 @@ def cmd_simulate(args) -> int:
     t0 = time.perf_counter()
     per_level, bounds = {}, {}
     jobs = [(px, args.trials, args.seed, cfg, methods) for px in levels]
+    _bar(0, len(jobs), "noise levels", t0)
     for (px, *_), (res, bound) in _run_pool(_simulate_level, jobs, min(args.jobs, len(jobs))):
         per_level[str(px)], bounds[str(px)] = res, bound
+        _bar(len(per_level), len(jobs), "noise levels", t0)
         s = simulation.summarise(res)
         _progress(f"{px} px: median rotation 1-2 " + ", ".join(f"{m} {s[m]['rotation 1-2']['median']:.3f}"
                                                            for m in methods)

@@ -138,3 +138,26 @@ def test_bundle_adjustment_recovers_random_scenes_whose_translations_differ_in_l
     for (R, T), Rh, Th in zip(mot, res.R, res.T):
         assert np.abs(Rh - R).max() < 1e-9 and np.abs(Th - T / z0).max() < 1e-9
     assert np.abs(res.X - X / z0).max() < 1e-9
+
+
+def test_eight_point_and_algorithm1_recover_random_scenes_whose_translations_differ_in_length():
+    """Noise-free random scenes (|T_i| = 2, 7, 12): the normalised eight-point gives R_2 and T_2 / |T_2|, Algorithm 1
+    every motion (T scaled to lambda_1^1 = 1) and the depths, to rounding error."""
+    import numpy as np
+    from numeric import batch
+    from numeric.bundle import _rodrigues
+    rng = np.random.default_rng(8)
+    X = np.c_[rng.uniform(-8, 8, (20, 2)), rng.uniform(20, 40, 20)]
+    mot = []
+    for k, length in enumerate((2.0, 7.0, 12.0)):
+        a = rng.normal(size=3)
+        T = rng.normal(size=3)
+        mot.append((_rodrigues(np.radians(8 + 4 * k) * a / np.linalg.norm(a)), length * T / np.linalg.norm(T)))
+    Y = [X] + [X @ R.T + T for R, T in mot]
+    P = np.array([[y / y[:, 2:3] for y in Y]])
+    R2, T2 = batch.eight_point(P[:, 0], P[:, 1])
+    assert np.abs(R2[0] - mot[0][0]).max() < 1e-9 and np.abs(T2[0] - mot[0][1] / 2.0).max() < 1e-9
+    r = batch.algorithm1(P)
+    for k, (R, T) in enumerate(mot):
+        assert np.abs(r.R[0, k] - R).max() < 1e-9 and np.abs(r.T[0, k] - T / X[0, 2]).max() < 1e-9
+    assert np.abs(r.alpha[0] - X[:, 2] / X[0, 2]).max() < 1e-9 and r.converged[0]
