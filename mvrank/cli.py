@@ -322,6 +322,8 @@ def cmd_simulate(args) -> int:
                              "rotation_deg": row[f"rotation 1-{k}"], "translation_deg": row[f"translation 1-{k}"],
                              "structure_pct": row["structure %"], "converged_share": row.get("converged share")})
         for method, vals in per_level[px].items():
+            if method.startswith("_"):
+                continue
             for t in range(args.trials):
                 lines.append(strict_json({"point_noise_px": float(px), "method": method, "trial": t,
                                           **{k: (v[t].item() if isinstance(v[t], np.generic) else v[t])
@@ -352,7 +354,12 @@ def cmd_simulate(args) -> int:
         for method, row in summ.items():
             ratio = [row[k]["rms"] / bounds[px][k] for k in ("rotation 1-2", "translation 1-2", "structure %")]
             md.append(f"| {float(px):g} | {method} | " + " | ".join(f"{v:.3g}" for v in ratio) + " |")
-    write_atomically({out / "results.json": strict_json(results, indent=1) + "\n",
+    timing = {px: per_level[px].get("_timing", {}) for px in per_level}
+    write_atomically({out / "timing.json": strict_json({"note": "wall seconds per level and method (batched methods: "
+                                                        "the whole batch of trials; bundle adjustment also per "
+                                                        "trial); the only output that differs between runs",
+                                                        "levels": timing}, indent=1) + "\n",
+                      out / "results.json": strict_json(results, indent=1) + "\n",
                       out / "trials.jsonl": "\n".join(lines) + "\n", out / "simulation.md": "\n".join(md) + "\n",
                       out / "mvrank-run.json": manifest(command, True)})
     from numeric.plots import plot_experiment

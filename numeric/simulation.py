@@ -18,6 +18,7 @@ data): its median with a bootstrap 95 % interval and a two-sided sign test, per 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -67,13 +68,15 @@ def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float) -> dict
     sp, sl = _weights(px, config)
     B, m, n = P.shape[:3]
     R, T, A = np.zeros((B, m - 1, 3, 3)), np.zeros((B, m - 1, 3)), np.zeros((B, n))
-    it, conv = np.zeros(B, int), np.zeros(B, bool)
+    it, conv, secs = np.zeros(B, int), np.zeros(B, bool), np.zeros(B)
     for t in range(B):
+        t0 = time.perf_counter()
         x1 = P[t, 0] / P[t, 0, :, 2:3]
         res = bundle_adjust_lm(Problem(P[t], U[t], edges, sp, sl), list(start.R[t]), start.T[t],
                                np.abs(start.alpha[t])[:, None] * x1)
         R[t], T[t], A[t], it[t], conv[t] = np.array(res.R), res.T, res.alpha, res.iterations, res.converged
-    return {"R": R, "T": T, "alpha": A, "iterations": it, "converged": conv}
+        secs[t] = time.perf_counter() - t0
+    return {"R": R, "T": T, "alpha": A, "iterations": it, "converged": conv, "seconds": secs}
 
 
 def cramer_rao_level(px: float, config: cubes.SceneConfig = cubes.SceneConfig()) -> dict:
@@ -103,21 +106,30 @@ def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cub
     alpha_true = z / z[0]
     truth = cubes.cameras()
     x1 = P[:, 0] / P[:, 0, :, 2:3]
+    timing = {}
+    t0 = time.perf_counter()
     R2, T2 = batch.eight_point(x1, P[:, 1])
+    timing["eight-point"] = time.perf_counter() - t0
     lam = batch.depths_two_view(x1, P[:, 1], R2, T2)
     out = {"eight-point": {"rotation 1-2": _rotation_error(R2, truth[0][0]), "translation 1-2": _angle(T2, truth[0][1]),
                            "structure %": 100 * np.linalg.norm(lam / lam[:, :1] - alpha_true, axis=1)
                            / np.linalg.norm(alpha_true)}}
     for name, lines in (("points", None), ("mixed", L)):
+        t0 = time.perf_counter()
         r = batch.algorithm1(P, lines, EPS, MAX_ITER, start=(R2, T2))
+        timing[name] = time.perf_counter() - t0
         out[name] = {**errors(r.R, r.T, r.alpha, truth, alpha_true), "iterations": r.iterations,
                      "converged": r.converged, "positive depths": r.positive}
         if name == "mixed" and "bundle-adjustment" in methods:
             ba = bundle_adjustment(P, U, r, config, px)
+            timing["bundle-adjustment"] = float(ba["seconds"].sum())
+            timing["bundle-adjustment per trial"] = [float(v) for v in ba["seconds"]]
             out["bundle-adjustment"] = {**errors(ba["R"], ba["T"], ba["alpha"], truth, alpha_true),
                                         "iterations": ba["iterations"], "converged": ba["converged"],
                                         "positive depths": np.all(ba["alpha"] > 0, axis=1)}
-    return {k: v for k, v in out.items() if k in methods}
+    out = {k: v for k, v in out.items() if k in methods}
+    out["_timing"] = timing  # wall seconds (batched methods: the whole batch); not reproducible, kept apart
+    return out
 
 
 @np.errstate(over="ignore", invalid="ignore")
@@ -129,6 +141,8 @@ def _stats(v: np.ndarray) -> dict:
 def summarise(level: dict) -> dict:
     out = {}
     for method, vals in level.items():
+        if method.startswith("_"):
+            continue
         row = {k: _stats(v) for k, v in vals.items() if k not in ("iterations", "converged", "positive depths")}
         if "converged" in vals:
             row["converged share"] = float(np.mean(vals["converged"]))
