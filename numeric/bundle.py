@@ -13,8 +13,8 @@ Residuals, whitened by the noise model of :mod:`numeric.cubes` (so least squares
   the true one turned by a Gaussian angle ``sigma_l`` about a random axis orthogonal to it, whose tangent-plane
   covariance is ``sigma_l^2 / 2`` per direction.
 
-:func:`bundle_adjust_lm` is Levenberg-Marquardt with analytic Jacobians (checked against finite differences in the
-tests' development; rotations updated multiplicatively), which replaced ``scipy.optimize.least_squares`` with a
+:func:`bundle_adjust_lm` is Levenberg-Marquardt with analytic Jacobians (a test compares them with central
+differences; rotations updated multiplicatively), which replaced ``scipy.optimize.least_squares`` with a
 finite-difference Jacobian on the sparsity pattern (0.57 s per trial against ~0.05 s). The Cramer-Rao bound is
 ``(J^T J)^-1`` of the whitened Jacobian at the true scene (:func:`cramer_rao`, finite differences on the sparsity
 pattern of :class:`Model`), mapped to the RMS of the experiment's error measures (rotation angle, translation

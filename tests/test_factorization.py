@@ -161,3 +161,24 @@ def test_eight_point_and_algorithm1_recover_random_scenes_whose_translations_dif
     for k, (R, T) in enumerate(mot):
         assert np.abs(r.R[0, k] - R).max() < 1e-9 and np.abs(r.T[0, k] - T / X[0, 2]).max() < 1e-9
     assert np.abs(r.alpha[0] - X[:, 2] / X[0, 2]).max() < 1e-9 and r.converged[0]
+
+
+def test_bundle_adjustment_jacobian_is_the_derivative_of_its_residuals():
+    """The analytic Jacobian of bundle_adjust_lm against central differences of the same residuals, at a noisy start."""
+    import numpy as np
+    from scipy.optimize._numdiff import approx_derivative
+    from numeric import batch
+    from numeric.bundle import Model, Problem, _residuals_and_jacobian
+    from numeric.simulation import trial_rng
+    cfg = cubes.SceneConfig()
+    P, L, U = (a[None] for a in cubes.observe(2.0, trial_rng(4, 2.0, 0), cfg))
+    r = batch.algorithm1(P, L)
+    x1 = P[0, 0] / P[0, 0, :, 2:3]
+    X0 = np.abs(r.alpha[0])[:, None] * x1
+    _, edges = cubes.scene_corners(cfg)
+    prob = Problem(P[0], U[0], np.array(edges), 2 * cfg.pixel, np.radians(0.4))
+    res, J = _residuals_and_jacobian(prob, list(r.R[0]), r.T[0], X0, X0[0, 2])
+    mdl = Model(prob, list(r.R[0]), r.T[0], X0)  # the same parameters, rotations as exp(w) R0 about the start
+    Jn = approx_derivative(mdl.residuals, mdl.x0, method="3-point")
+    assert np.allclose(res, mdl.residuals(mdl.x0))
+    assert np.abs(J - Jn).max() < 1e-5 * np.abs(Jn).max()
