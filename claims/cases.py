@@ -98,8 +98,9 @@ class RankRun:
             return value == 0
         import mpmath
         with mpmath.workdps(self.dps):
-            return abs(self.number(value) if hasattr(value, "_mpf_") and not isinstance(value, mpmath.mpf) else value) \
-                <= scale * mpmath.mpf(10) ** (-(self.dps - 5))
+            if not isinstance(value, mpmath.mpf):
+                value = self.number(value)
+            return abs(value) <= scale * mpmath.mpf(10) ** (-(self.dps - 5))
 
     def expect(self, label: str, paper: bool | None, sharper=SAME) -> None:
         """A prediction that is not a single rank (a relation between ranks, a vanishing, ...)."""

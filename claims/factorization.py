@@ -8,7 +8,7 @@ import numpy as np
 import sympy as sp
 
 from numeric import configurations as cf
-from numeric.draws import ExactDraw, FloatDraw
+from numeric.draws import FloatDraw
 from numeric.forming import form
 from numeric.ranks import formed_rank
 from theory.matrices import M_corner, P_i

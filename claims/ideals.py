@@ -15,6 +15,7 @@ import sympy as sp
 
 from numeric import configurations as cf
 from numeric.draws import FloatDraw
+from numeric.forming import mp_vector
 from theory import classical
 from theory.ideals import LINE_DEGREES, line_ideal_pieces, monomials, point_ideal_pieces
 from theory.matrices import M_l, M_p
@@ -73,10 +74,6 @@ def float_pieces(gens_by_name: dict, gens, samples, m: int, degrees) -> dict:
                 row[name] = evaluation_rank(vecs).rank if vecs else 0
             out[str(d)] = row
         return out
-
-
-def _mp_values(v):
-    return [mpmath.mpf(e._mpf_) if isinstance(e, sp.Float) else mpmath.mpf(int(e)) for e in v]
 
 
 # ---------------------------------------------------------------- C08
@@ -146,7 +143,7 @@ def _point_samples(P, m, draw, n):
     out = []
     for _ in range(n):
         X = cf.homog(draw.vec(3, -30, 30))
-        out.append([v for i in range(1, m + 1) for v in _mp_values(P[i] * X)])
+        out.append([v for i in range(1, m + 1) for v in mp_vector(P[i] * X)])
     return out
 
 
@@ -322,7 +319,7 @@ def c13_numeric():
         samples = []
         for _ in range(100):
             X, V = cf.homog(draw.vec(3, -20, 20)), cf.homog(draw.vec(3, -20, 20))
-            samples.append([v for i in range(1, 5) for v in _mp_values((P[i] * X).cross(P[i] * V))])
+            samples.append([v for i in range(1, 5) for v in mp_vector((P[i] * X).cross(P[i] * V))])
     degs = [d for d in LINE_DEGREES if d != (2, 2, 0, 0) and d != (2, 1, 1, 0)]
     pieces = float_pieces({"three-view constraints": three, "M_l minors": mins}, gens, samples, 4, degs)
     return Evidence(_c13_numbers(pieces), "the same dimensions at float cameras (evaluation at 100 float line images and "

@@ -18,7 +18,9 @@ from theory.symbols import Camera, hat, symbol_info
 from .cases import rank_checks
 from .core import Evidence, check, claim
 from .numeric_tools import det_values, identity_steps, no_failures
-from .points import _kernel_residuals, _mp_vec
+from numeric.forming import mp_vector as _mp_vec
+
+from .points import _kernel_residuals
 
 S = "lines"
 EXACT_SEEDS, FLOAT_SEEDS = (3, 4, 5), (61, 62, 63)

@@ -12,7 +12,7 @@ import sympy as sp
 
 from numeric import configurations as cf
 from numeric.draws import FloatDraw
-from numeric.forming import certified_rank_lower_bound, form
+from numeric.forming import certified_rank_lower_bound, form, mp_vector as _mp_vec
 from numeric.ranks import formed_rank
 from theory import classical, proofs
 from theory.classify import block_of, classified, monomial_views
@@ -63,10 +63,6 @@ def _kernel_residuals(seeds, m_range, build, kernel_of, bound) -> dict:
             n += 1
     return {"scenes": n, "max relative residual": float(worst), "(m, rank, bound)": sorted(ranks),
             "certified": f"{cert} of {n}"}
-
-
-def _mp_vec(v):
-    return mpmath.matrix([mpmath.mpf(e._mpf_) if isinstance(e, sp.Float) else mpmath.mpf(int(e)) for e in v])
 
 
 @check("C01", "kernel-float-scenes", "numeric",

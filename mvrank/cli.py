@@ -307,9 +307,7 @@ def cmd_simulate(args) -> int:
                   + f" deg; converged points {s['points']['converged share']:.0%}, mixed {s['mixed']['converged share']:.0%}")
     per_level = {str(px): per_level[str(px)] for px in levels}
     config = cubes.SceneConfig(**cfg)
-    doc = {"config": {"seed": args.seed, "trials": args.trials, "levels_px": list(levels), "eps": simulation.EPS,
-                      "max_iter": simulation.MAX_ITER, "seeding": "numpy SeedSequence([seed, round(1000 * px), trial])",
-                      "scene": config.as_dict()},
+    doc = {"config": simulation.run_config(levels, args.trials, args.seed, config),
            "summary": {px: simulation.summarise(v) for px, v in per_level.items()}, "trials": per_level}
     rows, lines = [], []
     for px, summ in doc["summary"].items():

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from theory.scenes import Scene, plane_through, random_scene
+from theory.scenes import Scene, plane_through
 from theory.symbols import Camera, hat
 
 from .draws import ExactDraw, FloatDraw, draw_of  # noqa: F401  (re-exported)

@@ -68,14 +68,7 @@ def images(noise_px: float = 0.0, noise_deg: float = 0.0, rng=None, image_size: 
                 l = np.cross(X, R @ e + T)
                 if np.linalg.norm(l) < 1e-9 * np.linalg.norm(X) ** 2:
                     raise ValueError("an edge passes through a camera centre: its image is a point, not a line")
-                l /= np.linalg.norm(l)
-                if noise_deg:
-                    axis = rng.normal(size=3)
-                    axis -= axis.dot(l) * l
-                    axis /= np.linalg.norm(axis)
-                    ang = np.radians(rng.normal(0, noise_deg))
-                    l = np.cos(ang) * l + np.sin(ang) * axis
-                ls.append(l)
+                ls.append(perturb_lines(l / np.linalg.norm(l), noise_deg, rng))
             vl.append(ls)
         pts.append(vp)
         lns.append(vl)

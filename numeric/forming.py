@@ -115,6 +115,11 @@ def _mp(v) -> mpmath.mpf:
     return mpmath.mpf(v._mpf_) if isinstance(v, sp.Float) else mpmath.mpf(v.p) / v.q
 
 
+def mp_vector(v) -> mpmath.matrix:
+    """A vector of sympy numbers (Floats or rationals) as an mpmath column at the current precision."""
+    return mpmath.matrix([_mp(sp.sympify(e)) for e in v])
+
+
 def form(builder, *args, dps: int = 50, **kwargs) -> Formed:
     """``builder(*args, **kwargs)`` formed at ``dps`` digits from the floating-point numbers in ``args``."""
     rows, cols, entries, values = _terms(builder, args, kwargs)

@@ -163,9 +163,13 @@ def run(levels=LEVELS_PX, trials: int = 50, seed: int = 7, config: cubes.SceneCo
             progress(f"{px} px: median rotation 1-2 " + ", ".join(f"{m} {s[m]['rotation 1-2']['median']:.3f}"
                                                                  for m in methods) + " deg; converged "
                      + ", ".join(f"{m} {s[m]['converged share']:.0%}" for m in ("points", "mixed")))
-    return {"config": {"seed": seed, "trials": trials, "levels_px": list(levels), "eps": EPS, "max_iter": MAX_ITER,
-                       "seeding": "numpy SeedSequence([seed, round(1000 * px), trial])", "scene": config.as_dict()},
-            "summary": summary, "trials": per_level}
+    return {"config": run_config(levels, trials, seed, config), "summary": summary, "trials": per_level}
+
+
+def run_config(levels, trials: int, seed: int, config: cubes.SceneConfig) -> dict:
+    """What a run was: recorded in every results file."""
+    return {"seed": seed, "trials": trials, "levels_px": list(levels), "eps": EPS, "max_iter": MAX_ITER,
+            "seeding": "numpy SeedSequence([seed, round(1000 * px), trial])", "scene": config.as_dict()}
 
 
 def sign_test(d: np.ndarray) -> float:

@@ -157,7 +157,7 @@ def parse_scene(text: str, name: str = "scene") -> UserScene:
     feats = _field(data, "features", name)
     if not isinstance(feats, list) or not feats:
         raise SceneError(f"{name}: 'features' must be a non-empty list")
-    points, lines = {}, {}
+    points, lines, per_view = {}, {}, {}
     for k, f in enumerate(feats):
         where = f"features[{k}]"
         if isinstance(f, dict):
@@ -173,8 +173,8 @@ def parse_scene(text: str, name: str = "scene") -> UserScene:
         if len(kinds) != 1:
             raise SceneError(f"{where}: give exactly one of 'point' or 'line'")
         v = _unit(_vector(f[kinds[0]], 3, f"{where}.{kinds[0]}"))
-        if sum(1 for g in feats[:k + 1] if isinstance(g, dict) and g.get("view") == f.get("view")) > \
-                lim.CHECK_MAX_FEATURES_PER_VIEW:
+        per_view[view] = per_view.get(view, 0) + 1
+        if per_view[view] > lim.CHECK_MAX_FEATURES_PER_VIEW:
             raise SceneError(f"{where}: more than {lim.CHECK_MAX_FEATURES_PER_VIEW} features in view {view}")
         if kinds[0] == "point":
             if view in points:

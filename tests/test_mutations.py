@@ -3,7 +3,6 @@
 The full mutation run over the definitions is ``python tools/mutation.py`` (textual mutants, each in a copy of the
 tree); these are the quick in-process ones.
 """
-import claims.universal  # noqa: F401  (registers C25)
 import theory.classical as classical
 import theory.classify as classify
 import theory.matrices as matrices

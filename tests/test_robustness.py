@@ -110,7 +110,7 @@ def test_scaling_a_feature_by_ten_to_the_sixty_changes_nothing(name, tmp_path, c
             d = json.loads(json.dumps(doc))
             feat = d["features"][k]
             kind = "point" if "point" in feat else "line"
-            feat[kind] = [f"({v})*10^0" if False else _scaled(v, exp) for v in feat[kind]]
+            feat[kind] = [_scaled(v, exp) for v in feat[kind]]
             f = tmp_path / "s.json"
             f.write_text(json.dumps(d))
             assert main(["check", str(f), "--json"]) == base

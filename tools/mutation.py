@@ -193,7 +193,7 @@ def main(argv=None) -> int:
             results = list(ex.map(lambda mu: run_mutant(mu, a.full_for_survivors, a.timeout), todo))
     wall = time.perf_counter() - t0
     killed = sum(r["status"] == "killed" for r in results)
-    lines = [f"# Mutation run", "", f"`python tools/mutation.py --jobs {a.jobs}`: {killed} of {len(results)} mutants "
+    lines = ["# Mutation run", "", f"`python tools/mutation.py --jobs {a.jobs}`: {killed} of {len(results)} mutants "
              f"killed in {wall:.0f} s wall.", "", "| mutant | file | change | status | by | seconds | last line |",
              "|---|---|---|---|---|---|---|"]
     by_id = {mu.id: mu for mu in CATALOGUE}
