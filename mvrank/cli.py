@@ -23,6 +23,7 @@ COMMANDS = {
     "check": "is a set of mixed features consistent? which degeneracy explains a rank drop?",
     "precision": "the precision study: float64 against mpmath 30/50/100 digits near degeneracies",
     "simulate": "the Section 7 experiment: Algorithm 1, points only against mixed features, under noise",
+    "ideals": "the ideal catalogue: true ideals against minors and classical constraints, per family and cameras",
 }
 
 
@@ -367,6 +368,11 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def cmd_ideals(args) -> int:
+    from .ideals import run
+    return run(args, parse_views, lambda f, items, jobs: _run_pool(f, items, jobs), _bar, _progress, UsageError)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="mvrank", description=__doc__.split("\n\n")[0].replace("\n", " "),
                 epilog="Run 'mvrank COMMAND --help' for a command's options.")
@@ -429,6 +435,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "(default: 2)")
     sm.add_argument("--out", default="mvrank-out/simulation", help="output directory (default: mvrank-out/simulation)")
     sm.set_defaults(func=cmd_simulate)
+
+    from .ideals import add_parser as add_ideals
+    add_ideals(sub, jobs, COMMANDS["ideals"], cmd_ideals)
     return p
 
 

@@ -59,12 +59,13 @@ def bilinear(xa, xb, a: sp.Matrix, b: sp.Matrix) -> list[sp.Expr]:
     return [sp.expand((sp.Matrix(xb).T * fundamental_matrix(a, b) * sp.Matrix(xa))[0])]
 
 
-def trilinear(kinds: str, f1, f2, f3, a, b, c) -> list[sp.Expr]:
+def trilinear(kinds: str, f1, f2, f3, a, b, c, T=None) -> list[sp.Expr]:
     """Trifocal incidence relations (H&Z Table 15.1) with the first view a point, or all three lines.
 
-    ``kinds`` is e.g. ``'ppp'``, ``'pll'``, ``'ppl'``, ``'plp'`` or ``'lll'`` for views ``(a, b, c)``.
+    ``kinds`` is e.g. ``'ppp'``, ``'pll'``, ``'ppl'``, ``'plp'`` or ``'lll'`` for views ``(a, b, c)``; ``T`` is
+    ``trifocal_tensor(a, b, c)`` when the caller has it already.
     """
-    T = trifocal_tensor(a, b, c)
+    T = trifocal_tensor(a, b, c) if T is None else T
     if kinds == "lll":
         t = sp.Matrix([(sp.Matrix(f2).T * T[k] * sp.Matrix(f3))[0] for k in range(3)])
         return [sp.expand(e) for e in hat(f1) * t]

@@ -1,0 +1,190 @@
+"""The ideal catalogue: per family, camera arrangement, view count and multidegree, what generates what.
+
+A *task* is ``(family, pattern, arrangement, m, D)``; its rows are every multidegree ``d`` with entries at most ``D``
+and sum at least 2 (pieces of total degree 1 are computed too, as lower pieces, and are zero for every family
+here). Per row (:mod:`theory.pieces`):
+
+* ``dim_ideal``: ``dim I(V)_d`` by interpolation over GF(p), certified over QQ when ``certified`` is true;
+* ``dim_minors``: the piece of the ideal of the minors of order ``rank_bound + 1`` of the family's matrix;
+* ``dim_multilinear``: of all classical constraints (:mod:`theory.families`), and ``dim_multilinear_by_views``
+  of those involving at most ``k`` views (``k = 1 .. 4``);
+* ``new_generators``: minimal generators of ``I(V)`` in degree ``d``.
+
+Generated dimensions are ranks over GF(p): lower bounds of the ranks over QQ, equal to them when they reach the
+certified ``dim_ideal``. Seeds: the cameras from ``seed_of(arrangement, m, seed)``, the samples from
+``seed_of(label, arrangement, m, seed)`` (CRC-32 of the names, so a task's rows do not depend on the others).
+"""
+from __future__ import annotations
+
+import itertools
+import random
+import zlib
+from dataclasses import dataclass
+
+from theory import pieces as pc
+from theory.families import FAMILIES, build, patterns
+
+from .arrangements import ARRANGEMENTS, MIN_VIEWS, cameras
+
+DEFAULT_SEED = 2004
+MAX_MONOMIALS = 1000  # default cap per piece (the corner's (1,1,1) has 12^3 = 1728); --max-monomials
+DEFAULT_VIEWS = (2, 3, 4)
+
+
+def default_degree(m: int) -> int:
+    """The issue's defaults: ``D = 2`` for ``m <= 3``, ``D = 1`` for ``m = 4`` and more."""
+    return 2 if m <= 3 else 1
+
+
+def seed_of(*parts) -> int:
+    return zlib.crc32("|".join(map(str, parts)).encode())
+
+
+@dataclass(frozen=True)
+class Task:
+    family: str
+    pattern: str | None
+    cameras: str
+    views: int
+    max_degree: int
+    seed: int
+    certify: bool = True
+    keep_certificates: bool = False
+    max_monomials: int = MAX_MONOMIALS
+
+    @property
+    def label(self) -> str:
+        return self.family if self.pattern is None else f"{self.family}:{self.pattern}"
+
+
+def tasks(families=FAMILIES, views=DEFAULT_VIEWS, arrangements=ARRANGEMENTS, max_degree=None,
+          seed: int = DEFAULT_SEED, certify: bool = True, keep_certificates: bool = False,
+          max_monomials: int = MAX_MONOMIALS) -> tuple[list[Task], list]:
+    """Every applicable task in a fixed order, and the ``(family, cameras, views, reason)`` combinations skipped."""
+    out, skipped = [], []
+    for fam in families:
+        for m in views:
+            for arr in arrangements:
+                if m < MIN_VIEWS.get(arr, 2):
+                    skipped.append({"family": fam, "cameras": arr, "views": m, "reason": f"{arr} needs m >= 3"})
+                    continue
+                pats = patterns(fam, m)
+                if not pats:
+                    skipped.append({"family": fam, "cameras": arr, "views": m, "reason": f"{fam} has no pattern at m = {m}"})
+                for pat in pats:
+                    D = max_degree if max_degree is not None else default_degree(m)
+                    out.append(Task(fam, pat, arr, m, D, seed, certify, keep_certificates, max_monomials))
+    return out, skipped
+
+
+def multidegrees(m: int, D: int, lowest: int = 1) -> list[tuple[int, ...]]:
+    """All ``d`` with entries in ``0..D`` and sum at least ``lowest``, by total degree then lexicographically."""
+    ds = [d for d in itertools.product(range(D + 1), repeat=m) if sum(d) >= lowest]
+    return sorted(ds, key=lambda d: (sum(d), d))
+
+
+def instance_of(task: Task):
+    cams, plane = cameras(task.cameras, task.views, seed_of(task.cameras, task.views, task.seed))
+    return build(task.family, task.views, cams, plane, task.pattern, task.max_monomials), cams, plane
+
+
+def run_task(task: Task) -> dict:
+    """The rows of one task (and, with ``keep_certificates``, the exact bases and generators)."""
+    inst, cams, plane = instance_of(task)
+    rng = random.Random(seed_of(task.label, task.cameras, task.views, task.seed))
+    groups, nvars = inst.groups, inst.variety.nvars
+    minor_deg = [pc.poly_multidegree(f, groups) for f in inst.minors]
+    classical = {k: [(f, pc.poly_multidegree(f, groups)) for f in fs] for k, fs in inst.classical.items()}
+    known, known_deg = _verified(inst, minor_deg, classical) if task.certify else ([], [])
+    done: dict = {}
+    rows, skipped, certificates = [], [], []
+    for d in multidegrees(task.views, task.max_degree):
+        n = pc.monomial_count(groups, d)
+        if n > task.max_monomials:
+            skipped.append({"multidegree": list(d), "monomials": n,
+                            "reason": f"more than {task.max_monomials} monomials (--max-monomials)"})
+            continue
+        piece = pc.interpolate(inst.variety, d, rng)
+        done[d] = piece
+        if sum(d) < 2:
+            if piece.dim_ideal:
+                raise AssertionError(f"{task}: a non-zero piece in degree {d}")
+            continue
+        index = {e: j for j, e in enumerate(piece.monomials)}
+        lower = []
+        for v in range(task.views):
+            if d[v] == 0:
+                continue
+            low = tuple(x - (j == v) for j, x in enumerate(d))
+            if low not in done:
+                if sum(low) == 0:
+                    continue
+                raise AssertionError(f"lower piece {low} missing")
+            lower += pc.lifted_rows(done[low].basis, done[low].monomials, low, v, groups, index, pc.PRIME)
+        lower_dim = pc.span_rank(lower)
+        dim_minors = pc.span_rank(pc.generated_vectors(inst.minors, minor_deg, d, groups, index, nvars))
+        by_views, acc = {}, []
+        for k in (1, 2, 3, 4):
+            acc += classical.get(k, [])
+            by_views[str(k)] = pc.span_rank(pc.generated_vectors([f for f, _ in acc], [g for _, g in acc], d, groups,
+                                                                 index, nvars))
+        certified = None
+        if task.certify:
+            gen_rows = pc.generated_vectors(known, known_deg, d, groups, index, nvars)
+            certified = pc.span_rank(gen_rows) == piece.dim_ideal
+            if not certified:
+                missing = pc.lift_missing(inst.variety, piece, gen_rows)
+                if missing is not None:
+                    certified = True
+                    known += missing
+                    known_deg += [d] * len(missing)
+        row = {"family": task.family, "pattern": task.pattern, "views": task.views, "cameras": task.cameras,
+               "multidegree": list(d), "monomials": n, "dim_ideal": piece.dim_ideal, "dim_minors": dim_minors,
+               "dim_multilinear": by_views["4"], "dim_multilinear_by_views": by_views,
+               "new_generators": piece.dim_ideal - lower_dim, "field": pc.field_name(), "certified": certified,
+               "samples": piece.samples, "seed": task.seed,
+               "camera_seed": seed_of(task.cameras, task.views, task.seed),
+               "sample_seed": seed_of(task.label, task.cameras, task.views, task.seed)}
+        for key in ("dim_minors", "dim_multilinear", "new_generators"):
+            if not 0 <= row[key] <= row["dim_ideal"]:
+                raise AssertionError(f"{task} {d}: {key} = {row[key]} outside 0..dim_ideal = {row['dim_ideal']}")
+        rows.append(row)
+        if task.keep_certificates and certified:
+            certificates.append(_certificate(inst, cams, plane, piece, row, known, known_deg))
+    return {"task": task, "rows": rows, "skipped": skipped, "certificates": certificates,
+            "generators": {"minors": len(inst.minors), "rank_bound": inst.rank_bound,
+                           "classical": {str(k): len(v) for k, v in inst.classical.items()}}}
+
+
+def _verified(inst, minor_deg, classical):
+    """The generators that vanish on the variety exactly (every minor is checked; classical ones were on building)."""
+    gens, degs = [], []
+    for f, dg in zip(inst.minors, minor_deg):
+        if not inst.variety.vanishes(f):
+            raise AssertionError(f"{inst.label}: a minor of the matrix does not vanish on the family's variety")
+        gens.append(f)
+        degs.append(dg)
+    for fs in classical.values():
+        for f, dg in fs:
+            gens.append(f)
+            degs.append(dg)
+    return gens, degs
+
+
+def _poly_text(f, symbols) -> str:
+    import sympy as sp
+    return str(sp.Add(*[c * sp.Mul(*[s ** k for s, k in zip(symbols, e) if k]) for e, c in sorted(f.items())]))
+
+
+def _certificate(inst, cams, plane, piece, row, known, known_deg) -> dict:
+    """Everything needed to recheck a row with sympy: the parametrised images, the exact generators whose products
+    span the piece (lower bound), and the integer parameter points of the interpolation (upper bound)."""
+    d = tuple(row["multidegree"])
+    gens = [(f, g) for f, g in zip(known, known_deg) if all(a <= b for a, b in zip(g, d))]
+    return {"row": row, "parameters": [str(p) for p in inst.params],
+            "images": {str(s): str(inst.images[s]) for s in inst.symbols},
+            "groups": [[str(inst.symbols[k]) for k in g] for g in inst.groups],
+            "cameras": {str(i): [[str(v) for v in c.Pi.row(r)] for r in range(3)] for i, c in sorted(cams.items())},
+            "plane": [[str(v) for v in plane[0]], str(plane[1])],
+            "generators": [{"multidegree": list(g), "poly": _poly_text(f, inst.symbols)} for f, g in gens],
+            "sample_parameters": piece.parameters}

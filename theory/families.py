@@ -1,0 +1,315 @@
+"""Feature families for the ideal catalogue: the parametrised variety, the multiple-view matrix, the classical constraints.
+
+Each family fixes what the 3-D feature is and what each view observes. Its variety is parametrised over QQ by
+a point ``X = [a; 1]`` (or a point of a known plane, ``X = B u``) and line directions, and observed through integer
+cameras ``Pi_i = [R_i, T_i]`` (a camera scaled by a constant is the same camera; view 1 is ``[I, 0]``, (15)):
+
+* ``points``: ``x_i = Pi_i X``; matrix ``M_p`` (16), rank <= 1;
+* ``lines``: one line ``L = X + t [b; 0]``, ``l_i = (Pi_i X) x (R_i b)``; ``M_l`` (23), rank <= 1;
+* ``point-on-line`` and ``mixed``: Theorem 1's feature, a point ``p`` on a line ``L``; a pattern (one letter a view)
+  says which view sees the point and which the line; ``M`` (50) with Theorem 1's bound (51)/(52). ``point-on-line``
+  has exactly one line view (``M_lp`` (33) when it is view 1); ``mixed`` has at least two of each;
+* ``lines-through-point``: every view sees its own line through one point (Fig. 4); ``M_l`` with rank <= 2
+  (planes through a point: ``rank N_l <= 3``);
+* ``point-and-lines``: the point in view 1 and a line through it in each other view; ``M_pl`` (39), rank <= 1;
+* ``coplanar-points`` / ``coplanar-lines``: a point / a line on a known plane ``pi``; ``M_p`` / ``M_l`` with the
+  plane row (44), rank <= 1; classical constraints include the homographies (46), (47);
+* ``corner``: a point and three lines (edges) through it, all seen in every view (60); ``M^j``, rank <= 1.
+
+Classical constraints are built by their own formulas (:mod:`theory.classical`) for every subset of at most four
+views and every choice of one feature per view: the epipolar constraint (18), trifocal incidences (19), (26), (41)
+and (25), four concurrent back-projected planes (quadrilinear), homographies for plane families and, for several
+features in one view, the incidence ``l^T x = 0``. A candidate is kept only if it vanishes on the variety exactly,
+so the list is "every constraint of these shapes that the family satisfies".
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from math import lcm
+
+import flint
+import sympy as sp
+from sympy.polys.rings import ring
+
+from . import classical
+from .matrices import M_corner, M_l, M_p, M_pl, pattern_matrix
+from .minors import minors
+from .patterns import Pattern
+from .pieces import Poly, Variety, poly_multidegree
+from .symbols import Camera, hat, line_coimage, point_image, reference_camera
+
+FAMILIES = ("points", "lines", "point-on-line", "mixed", "lines-through-point", "point-and-lines",
+            "coplanar-points", "coplanar-lines", "corner")
+PLANE_FAMILIES = ("coplanar-points", "coplanar-lines")
+
+
+class FamilyError(ValueError):
+    """A family that does not exist or does not apply to this many views."""
+
+
+def patterns(family: str, m: int) -> list[str | None]:
+    """The patterns (one letter a view) a family takes at ``m`` views; ``[None]`` for unpatterned families."""
+    if family == "point-on-line":
+        return ["p" * k + "l" + "p" * (m - k - 1) for k in range(m)]
+    if family == "mixed":
+        return ["".join(t) for t in itertools.product("pl", repeat=m) if 2 <= t.count("l") <= m - 1]
+    if family not in FAMILIES:
+        raise FamilyError(f"unknown family {family!r}; choose from {', '.join(FAMILIES)}")
+    return [None]
+
+
+def _features(family: str, pattern: str | None, m: int) -> dict[int, list[tuple[str, object]]]:
+    """Per view: ``(kind, line id)``; the line id names the 3-D line (``'L'`` shared, ``('c', i)`` own, ``('e', k)``)."""
+    if family == "points" or family == "coplanar-points":
+        return {i: [("p", None)] for i in range(1, m + 1)}
+    if family in ("lines", "coplanar-lines"):
+        return {i: [("l", "L")] for i in range(1, m + 1)}
+    if family in ("point-on-line", "mixed"):
+        return {i: [(ch, "L" if ch == "l" else None)] for i, ch in enumerate(pattern, start=1)}
+    if family == "lines-through-point":
+        return {i: [("l", ("c", i))] for i in range(1, m + 1)}
+    if family == "point-and-lines":
+        return {1: [("p", None)], **{i: [("l", ("c", i))] for i in range(2, m + 1)}}
+    if family == "corner":
+        return {i: [("p", None)] + [("l", ("e", k)) for k in (1, 2, 3)] for i in range(1, m + 1)}
+    raise FamilyError(f"unknown family {family!r}")
+
+
+def integer_cameras(cams: dict[int, Camera]) -> dict[int, Camera]:
+    """Each ``Pi_i`` times the lcm of its denominators: the same projective camera, integer entries."""
+    out = {}
+    for i, c in cams.items():
+        P = sp.Matrix(c.Pi)
+        s = lcm(*(sp.Rational(v).q for v in P))
+        P = P * s
+        out[i] = Camera(P[:, :3], P[:, 3])
+    return out
+
+
+def plane_basis(plane) -> sp.Matrix:
+    """An integer 4x3 ``B`` with ``pi B = 0``, columns spanning the plane."""
+    pi = sp.Matrix(plane[0]).reshape(1, 3).row_join(sp.Matrix([[plane[1]]]))
+    cols = pi.nullspace()
+    return sp.Matrix.hstack(*[c * lcm(*(sp.Rational(v).q for v in c)) for c in cols])
+
+
+@dataclass
+class Instance:
+    """One family at one camera arrangement and view count: everything the catalogue needs."""
+    family: str
+    pattern: str | None
+    m: int
+    symbols: list[sp.Symbol]
+    groups: list[list[int]]
+    variety: Variety
+    images: dict  # symbol -> sympy expression in the parameters (for certificates)
+    params: list[sp.Symbol]
+    matrix: sp.Matrix
+    rank_bound: int
+    minors: list[Poly]
+    classical: dict[int, list[Poly]]  # number of views involved -> constraints
+
+    @property
+    def label(self) -> str:
+        return self.family if self.pattern is None else f"{self.family}:{self.pattern}"
+
+
+def build(family: str, m: int, cams: dict[int, Camera], plane=None, pattern: str | None = None,
+          max_monomials: int | None = None) -> Instance:
+    """The instance of ``family`` (with ``pattern`` for patterned families) at ``m`` views and cameras ``cams``;
+    classical constraints on view subsets whose multilinear piece exceeds ``max_monomials`` are not built."""
+    if m < 2:
+        raise FamilyError("a family needs at least two views")
+    if pattern is not None and (len(pattern) != m or pattern not in patterns(family, m)):
+        raise FamilyError(f"pattern {pattern!r} is not a {family} pattern for {m} views")
+    if family in PLANE_FAMILIES and plane is None:
+        raise FamilyError(f"{family} needs a plane")
+    cams = integer_cameras(cams)
+    feats = _features(family, pattern, m)
+    P = {1: reference_camera().Pi, **{i: cams[i].Pi for i in range(2, m + 1)}}
+    params, X, directions, second = _parameters(family, feats, plane)
+
+    symbols, groups, images, vecs = [], [], {}, {}
+    for i in range(1, m + 1):
+        group, npts, nlines = [], 0, 0
+        for kind, lid in feats[i]:
+            if kind == "p":
+                npts += 1
+                sym = point_image(i, npts)
+                value = P[i] * X
+            else:
+                nlines += 1
+                sym = line_coimage(i, nlines)
+                value = (P[i] * X).cross(P[i] * second) if second is not None else \
+                    (P[i] * X).cross(P[i][:, :3] * directions[lid])
+            vecs[(i, kind, npts if kind == "p" else nlines)] = sym
+            for s, v in zip(sym, value):
+                group.append(len(symbols))
+                symbols.append(s)
+                images[s] = sp.expand(v)
+        groups.append(group)
+
+    ctx = flint.fmpz_mpoly_ctx.get(tuple(str(p) for p in params), "lex")
+    variety = Variety([ctx.from_dict(_int_dict(sp.Poly(images[s], *params).as_dict())) for s in symbols], groups)
+    R, *_ = ring([s.name for s in symbols], sp.ZZ)
+    matrix, rank_bound = _matrix(family, pattern, feats, vecs, cams, plane, m)
+    minor_polys = [dict(mn.poly.items()) for mn in minors(matrix, rank_bound + 1, m, (R, None))]
+    inst = Instance(family, pattern, m, symbols, groups, variety, images, params, matrix, rank_bound,
+                    [_ints(f) for f in minor_polys], {})
+    inst.classical = _classical(inst, feats, vecs, P, plane, R, max_monomials)
+    return inst
+
+
+def _int_dict(d) -> dict:
+    return {tuple(e): int(c) for e, c in d.items() if c}
+
+
+def _ints(f) -> Poly:
+    return {tuple(e): int(c) for e, c in f.items() if c}
+
+
+def _parameters(family, feats, plane):
+    """Parameters, the point ``X``, the line directions by line id, and the second point of a plane line."""
+    if family in PLANE_FAMILIES:
+        B = plane_basis(plane)
+        u = sp.symbols("u1:4")
+        X = B * sp.Matrix(u)
+        if family == "coplanar-lines":
+            w = sp.symbols("w1:4")
+            return list(u) + list(w), X, {}, B * sp.Matrix(w)
+        return list(u), X, {}, None
+    a = sp.symbols("a1:4")
+    params = list(a)
+    directions = {}
+    for i in sorted(feats):
+        for kind, lid in feats[i]:
+            if kind == "l" and lid not in directions:
+                tag = "b" if lid == "L" else (f"c{lid[1]}_" if lid[0] == "c" else f"e{lid[1]}_")
+                syms = sp.symbols(f"{tag}1:4")
+                directions[lid] = sp.Matrix(syms)
+                params += list(syms)
+    return params, sp.Matrix(list(a) + [1]), directions, None
+
+
+def _matrix(family, pattern, feats, vecs, cams, plane, m):
+    xs = {i: vecs[(i, "p", 1)] for i in feats if (i, "p", 1) in vecs}
+    ls = {i: vecs[(i, "l", 1)] for i in feats if (i, "l", 1) in vecs}
+    if family == "points":
+        return M_p(xs, cams), 1
+    if family == "coplanar-points":
+        return M_p(xs, cams, plane), 1
+    if family == "lines":
+        return M_l(ls, cams), 1
+    if family == "coplanar-lines":
+        return M_l(ls, cams, plane), 1
+    if family == "lines-through-point":
+        return M_l(ls, cams), 2
+    if family == "point-and-lines":
+        return M_pl(xs[1], ls, cams), 1
+    if family == "corner":
+        lines = {i: [vecs[(i, "l", k)] for k in (1, 2, 3)] for i in feats}
+        return M_corner(xs, lines, cams), 1
+    pat = Pattern(pattern)
+    features = {i: xs.get(i, ls.get(i)) for i in feats}
+    return pattern_matrix(pat, features, cams), pat.rank_bound
+
+
+def _homography(Pa, Pb, B) -> sp.Matrix:
+    """``H`` with ``x_b ~ H x_a`` for points of the plane spanned by ``B`` ((46) for any pair of views)."""
+    return (Pb * B) * (Pa * B).adjugate()
+
+
+def _classical(inst: Instance, feats, vecs, P, plane, R, max_monomials) -> dict[int, list[Poly]]:
+    """Every classical constraint of the family's shapes that vanishes on its variety, keyed by views involved."""
+    choices = {i: [(kind, vecs[(i, kind, n)]) for kind, n in _numbered(feats[i])] for i in feats}
+    out: dict[int, list[Poly]] = {1: [], 2: [], 3: [], 4: []}
+    seen = set()
+
+    def keep(k, exprs):
+        for e in exprs:
+            e = sp.expand(e)
+            if e == 0:
+                continue
+            f = _ints(dict(R(e).items()))
+            key = tuple(sorted(f.items()))
+            if key in seen or not inst.variety.vanishes(f):
+                continue
+            try:
+                poly_multidegree(f, inst.groups)
+            except ValueError:
+                continue
+            seen.add(key)
+            out[k].append(f)
+
+    for i, ch in choices.items():  # several features in one view: a point on a line through it
+        for (ka, va), (kb, vb) in itertools.combinations(ch, 2):
+            if {ka, kb} == {"p", "l"}:
+                keep(1, [(sp.Matrix(va).T * sp.Matrix(vb))[0]])
+    views = sorted(choices)
+    B = None if plane is None else plane_basis(plane)
+    tensors: dict = {}
+    for size in (2, 3, 4):
+        for sub in itertools.combinations(views, size):
+            if max_monomials is not None and _count(inst.groups, sub) > max_monomials:
+                continue  # no computed piece could hold these constraints
+            for pick in itertools.product(*[choices[v] for v in sub]):
+                kinds = "".join(k for k, _ in pick)
+                fs = [f for _, f in pick]
+                keep(size, _shapes(kinds, fs, list(sub), P, B, tensors))
+    return out
+
+
+def _count(groups, sub) -> int:
+    n = 1
+    for v in sub:
+        n *= len(groups[v - 1])
+    return n
+
+
+def _numbered(feats_of_view):
+    npts = nl = 0
+    for kind, _ in feats_of_view:
+        if kind == "p":
+            npts += 1
+            yield kind, npts
+        else:
+            nl += 1
+            yield kind, nl
+
+
+def _trifocal(views, P, tensors):
+    if views not in tensors:
+        tensors[views] = classical.trifocal_tensor(*[P[v] for v in views])
+    return tensors[views]
+
+
+def _shapes(kinds: str, fs, views, P, B, tensors) -> list[sp.Expr]:
+    """Candidate constraints of one choice of features in 2, 3 or 4 views."""
+    out = []
+    Ps = [P[v] for v in views]
+    if len(kinds) == 2:
+        if kinds == "pp":
+            out += classical.bilinear(fs[0], fs[1], Ps[0], Ps[1])
+        if B is not None:
+            H = _homography(Ps[0], Ps[1], B)
+            if kinds == "pp":
+                out += list(hat(fs[1]) * H * sp.Matrix(fs[0]))
+            elif kinds == "ll":
+                out += list(hat(fs[0]) * H.T * sp.Matrix(fs[1]))
+            elif kinds == "pl":
+                out += [(sp.Matrix(fs[1]).T * H * sp.Matrix(fs[0]))[0]]
+            else:
+                out += [(sp.Matrix(fs[0]).T * _homography(Ps[1], Ps[0], B) * sp.Matrix(fs[1]))[0]]
+        return out
+    if len(kinds) == 3:
+        if kinds == "lll":
+            out += classical.trilinear("lll", *fs, *Ps, T=_trifocal(tuple(views), P, tensors))
+            out.append(sp.Matrix.hstack(*[Q[:, :3].T * sp.Matrix(f) for Q, f in zip(Ps, fs)]).det())
+        else:
+            base = kinds.index("p")
+            order = [base] + [k for k in range(3) if k != base]
+            out += classical.trilinear("".join(kinds[k] for k in order), *[fs[k] for k in order],
+                                       *[Ps[k] for k in order], T=_trifocal(tuple(views[k] for k in order), P, tensors))
+        return out
+    return classical.concurrent_planes(kinds, fs, Ps)
