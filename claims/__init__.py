@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from .core import REGISTRY, VERDICTS, Claim, Check, Evidence, Outcome, decide  # noqa: F401
 
-SECTIONS = ("points", "lines", "incidence", "universal", "degenerate", "factorization", "ideals")
+SECTIONS = ("points", "lines", "incidence", "universal", "degenerate", "factorization", "ideals", "catalogue")
 
 
 def load_all() -> dict:

@@ -87,7 +87,11 @@ claim("C08", "cor1-generators", "Cor. 1 (1)", "bilinear and trilinear constraint
       "centres). But the minors of M_p, which the proof uses, do not generate the ideal: {pieces[minors in (1,1,0)]} "
       "in (1,1,0) (they hold only x_(i,k) times the bilinear) and {pieces[minors in (1,1,1)]} in (1,1,1): the rank "
       "condition gives the ideal only up to saturation. Float cameras: bilinears {pieces_float[bilinears in (1,1,1), "
-      "generic]}, minors {pieces_float[minors in (1,1,1)]} in (1,1,1). Higher degrees not checked",
+      "generic]}, minors {pieces_float[minors in (1,1,1)]} in (1,1,1). The ideal catalogue, every piece with entries "
+      "<= 2 (m = 3) and <= 1 (m = 4) on five camera arrangements, certified over QQ: bilinears and trilinears generate "
+      "every piece and quadrilinears add nothing on every arrangement; bilinears alone in (1,1,1): "
+      "{catalogue[bilinears (1,1,1)]}; the minors of M_p (m = 3): {catalogue[minors status]} (saturation: equal in "
+      "the top degree (2,2,2) only)",
       sharper="bilinears and trilinears generate the ideal (trilinears are needed); the minors of M_p generate it only up "
               "to saturation", section=S)
 
@@ -174,7 +178,9 @@ claim("C09", "cor1-tri-implies-bi", "Cor. 1 (2)", "the trilinear equations (19) 
       "({exception_other_view[bilinear (1,2) values]}); as printed (block i zero) the exception is vacuous, since then "
       "(18) for (1, i) holds trivially. On float scenes: |(19)| at most {exception_float[max trilinear]:.0e}, |(18)| at "
       "least {exception_float[min bilinear]:.1e} (relative to |M_p|^2). Set-theoretic only: (18) has multidegree (1,1,0) "
-      "and cannot lie in the ideal of (19)",
+      "and cannot lie in the ideal of (19), nor in its saturation: in (2,2,2) the nine trilinears span "
+      "{catalogue_saturation[(2,2,2) generic]} dimensions with the bilinear added, at every camera arrangement of the "
+      "catalogue (the exception's component, p on o_1 o_3 with x_2 free, lies in the zero set of (19))",
       sharper="the trilinears of (1, i, j) imply the bilinear (1, i) unless p is on the baseline o_1 o_j", section=S)
 
 
@@ -265,8 +271,12 @@ claim("C13", "cor3-line-trilinear", "Cor. 3", "the constraints among m images of
       "minors of M_l generate less ({pieces[minors in (1,1,1,0)]} in (1,1,1,0), {pieces[minors in (0,1,1,1)]} in "
       "(0,1,1,1), {pieces[minors in (1,1,1,1)]} in (1,1,1,1)): every minor involves view 1, and (25) appears only times "
       "l_(1,c); the rank condition gives the ideal up to saturation, not the ideal. Float cameras: "
-      "{pieces_float[three-view in (1,1,1,1)]} and {pieces_float[minors in (1,1,1,1)]}. Higher degrees and m > 4 not "
-      "checked", sharper="three views at a time generate the ideal; the minors of M_l generate it only up to saturation",
+      "{pieces_float[three-view in (1,1,1,1)]} and {pieces_float[minors in (1,1,1,1)]}. The ideal catalogue on five "
+      "camera arrangements (m = 3 with D = 2, m = 4 with D = 1, certified): the same on generic, affine, coplanar and "
+      "three-collinear cameras ({catalogue[generic (1,1,1,1)]} in (1,1,1,1)), but with all centres on one line the "
+      "three-view constraints give {catalogue[collinear (1,1,1,1)]}: a genuinely four-view constraint of lines (C26). "
+      "Higher degrees and m > 4 not checked", sharper="three views at a time generate the ideal unless all centres are "
+      "collinear (then a four-view constraint exists in (1,1,1,1)); the minors of M_l generate it only up to saturation",
       section=S)
 
 
@@ -301,10 +311,9 @@ def c13_exact():
                     "generated ideals by exact linear algebra (m = 4; two camera seeds must agree)", "QQ", (131, 132))
 
 
-@check("C13", "pieces-float", "numeric", paper=_c13_paper, sharper=_c13_sharper)
-def c13_numeric():
-    draw = FloatDraw(1313)
-    cams = {i: Camera(draw.rotation(), draw.vec()) for i in (2, 3, 4)}
+def _line_constraints(cams):
+    """Symbols, the three-view constraints of every triple of four views (H&Z line trilinears and (25)), the 2x2
+    minors of M_l and the cameras, for four views of a line."""
     ls = {i: line_coimage(i) for i in range(1, 5)}
     P = {1: reference_camera().Pi, **{i: c.Pi for i, c in cams.items()}}
     three = []
@@ -314,12 +323,24 @@ def c13_numeric():
     M = M_l(ls, cams)
     mins = [M[[a, b], [c, d]].det() for a, b in itertools.combinations(range(3), 2)
             for c, d in itertools.combinations(range(4), 2)]
-    gens = [s for i in range(1, 5) for s in ls[i]]
+    return [s for i in range(1, 5) for s in ls[i]], three, mins, P
+
+
+def _line_samples(P, draw, n):
     with mpmath.workdps(DPS):
         samples = []
-        for _ in range(100):
+        for _ in range(n):
             X, V = cf.homog(draw.vec(3, -20, 20)), cf.homog(draw.vec(3, -20, 20))
             samples.append([v for i in range(1, 5) for v in mp_vector((P[i] * X).cross(P[i] * V))])
+    return samples
+
+
+@check("C13", "pieces-float", "numeric", paper=_c13_paper, sharper=_c13_sharper)
+def c13_numeric():
+    draw = FloatDraw(1313)
+    cams = {i: Camera(draw.rotation(), draw.vec()) for i in (2, 3, 4)}
+    gens, three, mins, P = _line_constraints(cams)
+    samples = _line_samples(P, draw, 100)
     degs = [d for d in LINE_DEGREES if d != (2, 2, 0, 0) and d != (2, 1, 1, 0)]
     pieces = float_pieces({"three-view constraints": three, "M_l minors": mins}, gens, samples, 4, degs)
     return Evidence(_c13_numbers(pieces), "the same dimensions at float cameras (evaluation at 100 float line images and "
@@ -329,5 +350,40 @@ def c13_numeric():
 # ---------------------------------------------------------------- C26
 claim("C26", "thm1-no-quadrilinear", "Sec. 4", "no multilinear relation among four views is new beyond those of two and three "
       "views, for any mixed pattern; a genuinely four-view constraint exists only for a family of lines through one point",
-      "open", "not decided: no check is registered; the ideal catalogue over every mixed pattern and camera arrangement "
-      "that would decide it is not yet built (C08 and C13 settle the all-point and all-line patterns)", section=S)
+      "refined", "decided from the ideal catalogue (m = 4, multidegree (1,1,1,1), the {catalogue[patterns]} point/line "
+      "patterns of Theorem 1's feature and four lines through one point, five camera arrangements, every row certified "
+      "over QQ): for generic, affine, coplanar and three-collinear centres no pattern has a minimal generator in "
+      "(1,1,1,1) and four lines through one point have one (the quadrilinear of C19), as stated. With all four centres "
+      "on one line the patterns {catalogue[collinear]} (three or more line views) gain a genuinely four-view generator: "
+      "the back-projected planes all contain L, so they lie in one pencil, and their cross-ratio is that of the four "
+      "centres on the baseline. Float cameras, four views of a line: the true (1,1,1,1) piece against the three-view "
+      "constraints' piece is {pieces_float[generic]} for generic and {pieces_float[collinear]} for collinear centres",
+      sharper="true unless all centres are collinear; then every pattern with at least three line views has one "
+              "genuinely four-view constraint in (1,1,1,1) (the cross-ratio of the four planes through L)", section=S)
+
+
+def _c26_float_paper(n):
+    return n["generic equal"] and n["collinear equal"]
+
+
+def _c26_float_sharper(n):
+    return n["generic equal"] and not n["collinear equal"]
+
+
+@check("C26", "pieces-float", "numeric", paper=_c26_float_paper, sharper=_c26_float_sharper)
+def c26_numeric():
+    out = {}
+    for label, seed in (("generic", 2601), ("collinear", 2602)):
+        draw = FloatDraw(seed)
+        cams = {i: Camera(draw.rotation(), draw.vec()) for i in (2, 3, 4)} if label == "generic" else \
+            cf.collinear_centres(4, draw).cams
+        gens, three, _, P = _line_constraints(cams)
+        row = float_pieces({"three-view constraints": three}, gens, _line_samples(P, draw, 100), 4, [(1, 1, 1, 1)])
+        out[label] = row["(1, 1, 1, 1)"]
+    return Evidence({"pieces": out, "generic": f"{out['generic']['true']} against {out['generic']['three-view constraints']}",
+                     "collinear": f"{out['collinear']['true']} against {out['collinear']['three-view constraints']}",
+                     "generic equal": out["generic"]["true"] == out["generic"]["three-view constraints"],
+                     "collinear equal": out["collinear"]["true"] == out["collinear"]["three-view constraints"]},
+                    "four views of a line at float cameras (generic, and centres on one line through o_1): dim of the "
+                    "true (1,1,1,1) piece by evaluation at 100 float images against the piece of the three-view "
+                    "constraints of all four triples, numerical ranks by mpmath SVD", "mpmath dps=50", (2601, 2602))

@@ -62,7 +62,10 @@ claim("C18", "eq36-degree5", "(36)", "the non-trivial 3x3 minors of the 6x4 M_lp
       "(H&Z trifocal relation, equal up to a constant with symbolic cameras): the equation is multilinear once the "
       "monomial is removed, and each minor lies in the ideal of that trilinear. Measured numerically by scaling each "
       "image at float values: degrees {scaling_float[degrees]}; minor / (monomial * trilinear) constant to "
-      "{scaling_float[max relative spread]:.0e}",
+      "{scaling_float[max relative spread]:.0e}. The ideal catalogue (pattern lpp, five camera arrangements, certified "
+      "over QQ): the multilinear constraints span the whole true piece in the minors' multidegrees "
+      "({catalogue[generic]} for generic cameras, the same on every arrangement), so the minors lie in the ideal of the "
+      "multilinear constraints",
       sharper="degree 5, quadratic in l_1, and equal to l_(1,c) x_(2,t) times the point-line-point trilinear of "
               "views (2, 1, 3)", section=S)
 
@@ -141,7 +144,9 @@ claim("C19", "lp-quadrilinear", "Sec. 3.3.1", "for m = 4, the 3x3 minors of M_lp
       "are, up to non-zero factors, the quadrilinear constraints of four lines through one point", "holds",
       "all {quadrilinear_minors[minors]} such minors equal l_(1,c) * det[l_1^T Pi_1; r_2 Pi_2; r_3 Pi_3; r_4 Pi_4] with "
       "r_i a row of hat(x_i), exactly with symbolic cameras ({quadrilinear_minors[names]}); with float cameras and "
-      "images, determinant / (l_(1,c) * that quadrilinear) is constant to {quadrilinear_float[max relative spread]:.0e}",
+      "images, determinant / (l_(1,c) * that quadrilinear) is constant to {quadrilinear_float[max relative spread]:.0e}. "
+      "The ideal catalogue (four lines through one point, five camera arrangements, certified): in (1,1,1,1) the true "
+      "piece has {catalogue[generic]} minimal generator, the quadrilinear, on every arrangement",
       section=S)
 
 

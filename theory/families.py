@@ -15,6 +15,8 @@ cameras ``Pi_i = [R_i, T_i]`` (a camera scaled by a constant is the same camera;
 * ``coplanar-points`` / ``coplanar-lines``: a point / a line on a known plane ``pi``; ``M_p`` / ``M_l`` with the
   plane row (44), rank <= 1; classical constraints include the homographies (46), (47);
 * ``corner``: a point and three lines (edges) through it, all seen in every view (60); ``M^j``, rank <= 1.
+  With several features in one view each image gets its own scale parameter, so that a polynomial homogeneous in
+  each view's variables vanishes on the variety only if it does for every rescaling of every feature.
 
 Classical constraints are built by their own formulas (:mod:`theory.classical`) for every subset of at most four
 views and every choice of one feature per view: the epipolar constraint (18), trifocal incidences (19), (26), (41)
@@ -144,6 +146,10 @@ def build(family: str, m: int, cams: dict[int, Camera], plane=None, pattern: str
                 value = (P[i] * X).cross(P[i] * second) if second is not None else \
                     (P[i] * X).cross(P[i][:, :3] * directions[lid])
             vecs[(i, kind, npts if kind == "p" else nlines)] = sym
+            if len(feats[i]) > 1:  # each feature's image has its own scale: the variety lives in a product of P^2s
+                scale = sp.Symbol(f"s{i}_{kind}{npts if kind == 'p' else nlines}")
+                params.append(scale)
+                value = scale * value
             for s, v in zip(sym, value):
                 group.append(len(symbols))
                 symbols.append(s)
