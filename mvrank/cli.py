@@ -161,11 +161,22 @@ def _table_specs(args):
     return specs, False
 
 
+def _table_instance(spec) -> dict:
+    """A table record with the comparison of its minors' ideal with the true ideal (ideal catalogue, generic cameras)."""
+    from numeric.catalogue import minors_against_ideal
+    from theory.tables import build_instance
+    res = build_instance(spec)
+    t = time.process_time()
+    res["record"]["ideal_comparison"] = minors_against_ideal(spec.views, spec.pattern, spec.kind)
+    res["timing"]["ideal_comparison"] = time.process_time() - t
+    return res
+
+
 def cmd_tables(args) -> int:
     import sympy
 
     from theory.table_writers import EXTENSIONS, WRITERS
-    from theory.tables import build_instance, classification_note
+    from theory.tables import classification_note
     from .output import manifest, write_atomically
     specs, complete = _table_specs(args)
     formats = list(WRITERS) if args.format == "all" else [args.format]
@@ -174,7 +185,7 @@ def cmd_tables(args) -> int:
     out = None if args.out == "-" else _out_dir(args, complete)
     t0, cpu0 = time.perf_counter(), time.process_time()
     results = {}
-    for done, (s, res) in enumerate(_run_pool(build_instance, specs, args.jobs), start=1):
+    for done, (s, res) in enumerate(_run_pool(_table_instance, specs, args.jobs), start=1):
         results[s] = res
         _bar(done, len(specs), "instances", t0)
         t = res["timing"]
@@ -192,7 +203,8 @@ def cmd_tables(args) -> int:
         files = {out / f"tables.{EXTENSIONS[f]}": WRITERS[f](doc) for f in formats}
         write_atomically({**files, out / "mvrank-run.json": manifest(command, complete)})
         _progress(f"wrote {', '.join(str(p) for p in files)}")
-    cpu = {k: sum(results[s]["timing"][k] for s in specs) for k in ("matrix_and_generic_rank", "minors", "classification")}
+    cpu = {k: sum(results[s]["timing"][k] for s in specs)
+           for k in ("matrix_and_generic_rank", "minors", "classification", "ideal_comparison")}
     _progress(f"{len(specs)} instances in {time.perf_counter() - t0:.1f} s wall with {args.jobs} job(s); CPU seconds by "
               "stage (summed over the worker processes): " + ", ".join(f"{k} {v:.1f}" for k, v in cpu.items())
               + f"; main process {time.process_time() - cpu0:.1f}")

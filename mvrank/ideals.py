@@ -10,25 +10,44 @@ from pathlib import Path
 
 COLUMNS = ("family", "pattern", "views", "cameras", "multidegree", "monomials", "dim_ideal", "dim_minors",
            "dim_multilinear", "new_generators", "field", "certified", "seed")
-RECHECK = '''"""Recheck one row of the mvrank ideal catalogue with sympy alone.
+RECHECK = '''"""Recheck one row of the mvrank ideal catalogue with sympy alone: python recheck.py CERTIFICATE.json
 
-Every basis polynomial, with the images substituted (parametrised by the 3-D feature), expands to zero; and they
-are linearly independent. Usage: python recheck.py CERTIFICATE.json
+dim I(V)_d = k is proved by two bounds. Lower: every listed generator vanishes on the variety (the images,
+parametrised by the 3-D feature, substituted and expanded to zero), and the products of the generators with
+monomials span k dimensions in degree d. Upper: every element of I(V)_d vanishes at the listed sample points, so
+dim I(V)_d <= N - rank of the monomials evaluated there.
 """
-import json, sys
+import itertools, json, sys
 import sympy as sp
+from sympy.polys.matrices import DomainMatrix
 
 cert = json.load(open(sys.argv[1]))
+row, d = cert["row"], cert["row"]["multidegree"]
 subs = {sp.Symbol(k): sp.sympify(v) for k, v in cert["images"].items()}
-basis = [sp.sympify(b) for b in cert["basis"]]
-assert all(sp.expand(b.xreplace(subs)) == 0 for b in basis), "a basis element does not vanish"
-gens = sorted(subs, key=str)
-coeffs = [sp.Poly(b, *gens).as_dict() for b in basis]
-monos = sorted({m for c in coeffs for m in c})
-rank = sp.Matrix([[c.get(m, 0) for m in monos] for c in coeffs]).rank() if basis else 0
-assert rank == len(basis) == cert["row"]["dim_ideal"], (rank, len(basis), cert["row"]["dim_ideal"])
-print("certified:", cert["row"]["family"], cert["row"]["pattern"], cert["row"]["cameras"], cert["row"]["multidegree"],
-      "dim", rank)
+groups = [[sp.Symbol(n) for n in g] for g in cert["groups"]]
+def monomials(deg):
+    per = [[sp.Mul(*c) for c in itertools.combinations_with_replacement(g, k)] for g, k in zip(groups, deg)]
+    return [sp.Mul(*p) for p in itertools.product(*per)]
+monos = monomials(d)
+col = {m: j for j, m in enumerate(monos)}
+gens = [(sp.sympify(g["poly"]), g["multidegree"]) for g in cert["generators"]]
+assert all(sp.expand(f.xreplace(subs)) == 0 for f, _ in gens), "a generator does not vanish on the variety"
+vecs = []
+for f, fd in gens:
+    for mu in monomials([a - b for a, b in zip(d, fd)]):
+        v = [sp.QQ.zero] * len(monos)
+        for term, c in sp.expand(mu * f).as_coefficients_dict().items():
+            v[col[term]] = sp.QQ.from_sympy(c)
+        vecs.append(v)
+lower = DomainMatrix(vecs, (len(vecs), len(monos)), sp.QQ).rank() if vecs else 0
+params = [sp.Symbol(p) for p in cert["parameters"]]
+E = []
+for t in cert["sample_parameters"]:
+    at = {s: sp.sympify(e).subs(dict(zip(params, t))) for s, e in subs.items()}
+    E.append([sp.QQ.from_sympy(m.xreplace(at)) for m in monos])
+upper = len(monos) - DomainMatrix(E, (len(E), len(monos)), sp.QQ).rank()
+assert lower == upper == row["dim_ideal"], (lower, upper, row["dim_ideal"])
+print("certified:", row["family"], row["pattern"], row["cameras"], d, "dim", lower)
 '''
 
 

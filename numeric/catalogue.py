@@ -188,3 +188,41 @@ def _certificate(inst, cams, plane, piece, row, known, known_deg) -> dict:
             "plane": [[str(v) for v in plane[0]], str(plane[1])],
             "generators": [{"multidegree": list(g), "poly": _poly_text(f, inst.symbols)} for f, g in gens],
             "sample_parameters": piece.parameters}
+
+
+def family_of_instance(views: int, pattern: str, kind: str = "pattern") -> tuple[str | None, str | None, str]:
+    """The catalogue family (and pattern) of a table instance, or ``(None, None, why not)``."""
+    if kind == "corner":
+        return "corner", None, ""
+    if kind != "pattern":
+        return None, None, "four points per view with the plane unknown (49) is not a catalogue family"
+    letters, plane = pattern.replace("+plane", ""), pattern.endswith("+plane")
+    if plane:
+        if set(letters) == {"p"}:
+            return "coplanar-points", None, ""
+        if set(letters) == {"l"}:
+            return "coplanar-lines", None, ""
+        return None, None, "a mixed pattern with a known plane is not a catalogue family"
+    if set(letters) == {"p"}:
+        return "points", None, ""
+    if set(letters) == {"l"}:
+        return "lines", None, ""
+    return ("point-on-line" if letters.count("l") == 1 else "mixed"), letters, ""
+
+
+def minors_against_ideal(views: int, pattern: str, kind: str = "pattern", seed: int = DEFAULT_SEED) -> dict:
+    """For a table instance: its minors' ideal against the true ideal, per multidegree, at generic cameras."""
+    fam, pat, why = family_of_instance(views, pattern, kind)
+    if fam is None:
+        return {"computed": False, "reason": why}
+    task = Task(fam, pat, "generic", views, default_degree(views), seed)
+    res = run_task(task)
+    short = [{"multidegree": r["multidegree"], "minors": r["dim_minors"], "ideal": r["dim_ideal"]}
+             for r in res["rows"] if r["dim_minors"] < r["dim_ideal"]]
+    top = max((r["multidegree"] for r in res["rows"]), default=None)
+    at_top = all(r["dim_minors"] == r["dim_ideal"] for r in res["rows"] if r["multidegree"] == top)
+    return {"computed": True, "family": task.label, "cameras": "generic", "max_degree": task.max_degree,
+            "degrees": len(res["rows"]), "short": short,
+            "status": "ideal" if not short else ("saturation" if at_top else "neither"),
+            "certified": all(r["certified"] for r in res["rows"]), "seed": seed}
+

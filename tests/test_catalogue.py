@@ -1,0 +1,172 @@
+"""The ideal catalogue (``mvrank ideals``): known pieces, agreement with the ledger, certificates that a tampered
+row fails, generator sets that are wrong, Gröbner cross-checks (sympy; Singular when installed), the command."""
+import json
+import random
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import sympy as sp
+
+from mvrank.cli import main
+from numeric import catalogue as ct
+from theory import pieces as pc
+from theory.families import build
+from theory.scenes import random_cameras
+
+ROOT = Path(__file__).resolve().parents[1]
+LEDGER = {c["id"]: c for c in json.loads((ROOT / "docs" / "ledger" / "ledger.json").read_text())["claims"]}
+
+
+def _rows(family, m, arrangement="generic", D=None):
+    t = ct.tasks((family,), (m,), (arrangement,), D)[0][0]
+    return {tuple(r["multidegree"]): r for r in ct.run_task(t)["rows"]}
+
+
+def test_two_views_of_a_point_are_the_epipolar_hypersurface():
+    """The two-view variety is the hypersurface x_2^T F x_1 = 0 (H&Z Sec. 9.2), so I_(a,b) = F * S_(a-1,b-1):
+    dim C(a+1,2) C(b+1,2) for a, b >= 1 and 0 otherwise; one minimal generator, in (1,1)."""
+    rows = _rows("points", 2, D=3)
+    for (a, b), r in rows.items():
+        expect = sp.binomial(a + 1, 2) * sp.binomial(b + 1, 2) if a and b else 0
+        assert r["dim_ideal"] == expect, (a, b, r)
+        assert r["new_generators"] == (1 if (a, b) == (1, 1) else 0)
+        assert r["certified"]
+
+
+def test_generic_rows_agree_with_the_ledgers_interpolation():
+    """The ledger's C08 and C13 pieces (theory.ideals at other seeds, exact interpolation over QQ) against the
+    catalogue at its own generic cameras: the dimensions of a generic configuration do not depend on the seed."""
+    c08 = next(ch for ch in LEDGER["C08"]["checks"] if ch["name"] == "pieces")["numbers"]["generic m=3"]
+    rows = _rows("points", 3)
+    for d, rec in c08.items():
+        r = rows[tuple(int(v) for v in d.strip("()").split(","))]
+        assert (r["dim_ideal"], r["dim_minors"], r["dim_multilinear_by_views"]["2"],
+                r["dim_multilinear_by_views"]["3"]) == (rec["true"], rec["M_p minors"], rec["bilinears"],
+                                                         rec["bi+trilinears"]), d
+    c13 = next(ch for ch in LEDGER["C13"]["checks"] if ch["name"] == "pieces")["numbers"]["pieces"]
+    rows4 = _rows("lines", 4)
+    for d, rec in c13.items():
+        key = tuple(int(v) for v in d.strip("()").split(","))
+        if key in rows4:
+            r = rows4[key]
+            assert (r["dim_ideal"], r["dim_minors"], r["dim_multilinear_by_views"]["3"]) == \
+                (rec["true"], rec["M_l minors"], rec["three-view constraints"]), d
+
+
+def test_constraints_of_other_cameras_are_refused():
+    """A wrong generator set: the classical constraints of other cameras do not vanish on the variety, so none is
+    kept, and the catalogue says the classical piece is short."""
+    cams = random_cameras(3, random.Random(5))
+    other = random_cameras(3, random.Random(6))
+    inst = build("points", 3, cams)
+    wrong = build("points", 3, other)
+    assert inst.classical[2] and not [f for f in wrong.classical[2] + wrong.classical[3] if inst.variety.vanishes(f)]
+
+
+def test_a_short_generator_set_is_not_certified_without_lifting():
+    """Without the trilinears, the bilinears' span in (1,1,1) is 9 < 10 = dim I: only the lifted missing element
+    completes it, and the lifted element vanishes on V while a perturbed copy does not."""
+    inst = build("points", 3, random_cameras(3, random.Random(7)))
+    d = (1, 1, 1)
+    piece = pc.interpolate(inst.variety, d, random.Random(8))
+    index = {e: j for j, e in enumerate(piece.monomials)}
+    bil = inst.classical[2]
+    rows = pc.generated_vectors(bil, [pc.poly_multidegree(f, inst.groups) for f in bil], d, inst.groups, index, 9)
+    assert pc.span_rank(rows) == piece.dim_ideal - 1
+    lifted = pc.lift_missing(inst.variety, piece, rows)
+    assert lifted is not None and len(lifted) == 1 and inst.variety.vanishes(lifted[0])
+    bad = dict(lifted[0])
+    e = next(iter(bad))
+    bad[e] += 1
+    assert not inst.variety.vanishes(bad)
+
+
+def test_sympy_groebner_the_new_trilinear_generator_is_not_in_the_bilinears_ideal():
+    """Second method (sympy's Gröbner basis over QQ): the (1,1,1) generator the catalogue finds for three views of
+    a point does not reduce to zero modulo the three bilinears, and x_(1,1) times a bilinear does."""
+    inst = build("points", 3, random_cameras(3, random.Random(7)))
+    piece = pc.interpolate(inst.variety, (1, 1, 1), random.Random(8))
+    index = {e: j for j, e in enumerate(piece.monomials)}
+    bil = inst.classical[2]
+    rows = pc.generated_vectors(bil, [pc.poly_multidegree(f, inst.groups) for f in bil], (1, 1, 1),
+                                inst.groups, index, 9)
+    new = pc.lift_missing(inst.variety, piece, rows)[0]
+    syms = inst.symbols
+
+    def expr(f):
+        return sp.Add(*[c * sp.Mul(*[s ** k for s, k in zip(syms, e)]) for e, c in f.items()])
+    G = sp.groebner([expr(f) for f in bil], *syms, order="grevlex")
+    assert G.reduce(expr(new))[1] != 0
+    assert G.reduce(sp.expand(syms[0] * expr(bil[0])))[1] == 0
+
+
+@pytest.mark.skipif(shutil.which("Singular") is None, reason="Singular not installed (Debian package singular)")
+def test_singular_agrees_on_the_four_view_membership_questions():
+    sys.path.insert(0, str(ROOT / "tools"))
+    import bench_ideals
+    for label, inst, gens, cands in bench_ideals.questions():
+        ours = sum(bench_ideals._mvrank_members(inst, gens, [f], pc.poly_multidegree(f, inst.groups))[0] for f in cands)
+        assert bench_ideals._singular(inst, gens, cands)["inside"] == ours, label
+
+
+def test_collinear_centres_give_lines_a_four_view_generator():
+    """C26's finding at its smallest: four views of a line, (1,1,1,1): 30 = the three-view constraints' span for
+    generic centres; one more, not generated by lower pieces, with all centres on one line."""
+    g, c = _rows("lines", 4)[(1, 1, 1, 1)], _rows("lines", 4, "collinear")[(1, 1, 1, 1)]
+    assert (g["dim_ideal"], g["dim_multilinear_by_views"]["3"], g["new_generators"]) == (30, 30, 0)
+    assert (c["dim_ideal"], c["dim_multilinear_by_views"]["3"], c["new_generators"]) == (31, 30, 1)
+    assert g["certified"] and c["certified"]
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ideals")
+    certs = out / "certs"
+    argv = ["ideals", "--family", "points,lines", "--views", "2,3", "--cameras", "generic,collinear", "--out",
+            str(out / "a"), "--jobs", "2", "--certificates", str(certs)]
+    assert main(argv) == 0
+    assert main(argv[:-2] + ["--out", str(out / "b"), "--jobs", "1"]) == 0
+    return out
+
+
+def test_ideals_is_reproducible_byte_for_byte(small_run):
+    for ext in ("md", "json", "csv"):
+        assert (small_run / "a" / f"ideals.{ext}").read_bytes() == (small_run / "b" / f"ideals.{ext}").read_bytes()
+    doc = json.loads((small_run / "a" / "ideals.json").read_text())
+    assert set(doc) == {"config", "rows"} and doc["rows"]
+    r = doc["rows"][0]
+    assert set(ct_keys := ("family", "views", "cameras", "multidegree", "dim_ideal", "dim_minors", "dim_multilinear",
+                           "new_generators", "field", "certified", "seed")) <= set(r), ct_keys
+    assert all(r["certified"] for r in doc["rows"])
+
+
+def test_certificates_recheck_with_sympy_and_a_tampered_one_fails(small_run, tmp_path):
+    certs = small_run / "certs"
+    good = certs / "points_m2_generic_21.json"
+    run = [sys.executable, str(certs / "recheck.py")]
+    res = subprocess.run(run + [str(good)], capture_output=True, text=True)
+    assert res.returncode == 0 and "dim 3" in res.stdout, res.stderr
+    cert = json.loads(good.read_text())
+    assert cert["generators"]
+    cert["generators"][0]["poly"] = cert["generators"][0]["poly"] + " + " + cert["groups"][0][0] + "*" + \
+        cert["groups"][1][0]
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(cert))
+    assert subprocess.run(run + [str(bad)], capture_output=True).returncode != 0
+
+
+@pytest.mark.parametrize("argv,msg", [
+    (["ideals", "--family", "planes"], "unknown 'planes'"),
+    (["ideals", "--cameras", "orbit"], "unknown 'orbit'"),
+    (["ideals", "--views", "1"], "at least 2 views"),
+    (["ideals", "--max-degree", "0"], "--max-degree"),
+    (["ideals", "--family", "points", "--views", "2", "--cameras", "three-collinear"], "nothing to compute"),
+])
+def test_bad_options_are_one_line_errors(argv, msg, capsys, tmp_path):
+    assert main(argv + ["--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("mvrank: error:") and msg in err[0], err
+    assert not (tmp_path / "o").exists()
