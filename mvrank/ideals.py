@@ -89,7 +89,10 @@ def to_markdown(config: dict, rows: list[dict]) -> str:
                    f"{_frac(r, 'dim_minors')} | {_frac(r, 'dim_multilinear')} | {bv['2']} / {bv['3']} | "
                    f"{r['new_generators'] or ''} | {'yes' if r['certified'] else ('no' if r['certified'] is False else '-')} |")
     if config.get("skipped"):
-        out += ["", "## Not computed", ""] + [f"- {s}" for s in config["skipped"]]
+        out += ["", "## Not computed", ""]
+        for s in config["skipped"]:
+            d = f" multidegree {''.join(map(str, s['multidegree']))} ({s['monomials']} monomials)" if "multidegree" in s else ""
+            out.append(f"- {s['family']}, m = {s['views']}, {s['cameras']}:{d} {s['reason']}")
     return "\n".join(out) + "\n"
 
 
