@@ -17,6 +17,7 @@ four-view membership questions in Singular when it is installed.
 from __future__ import annotations
 
 import functools
+import random
 
 from numeric import catalogue as ct
 from numeric.arrangements import ARRANGEMENTS
@@ -270,3 +271,56 @@ def c26_catalogue():
                     "for all 16 point/line patterns of Theorem 1's feature (a point on a line) and for four lines through "
                     "one point, at every arrangement", pc.field_name() + " (certified over QQ)", ct.DEFAULT_SEED)
 
+
+
+# ---------------------------------------------------------------- C24
+def _c24_top(arr: str) -> dict:
+    """Four points on an unknown plane, two views, the multidegree (1,...,1) of the minor of (49): the true piece
+    (interpolation, certified by the classical constraints' span), against the epipolar constraints alone, with the
+    minor of (49), and with the triangulated coplanarity constraints."""
+    t = ct.tasks(("coplanar-4-points",), (2,), (arr,), max_monomials=6561)[0][0]
+    inst, _, _ = ct.instance_of(t)
+    g, n = inst.groups, inst.variety.nvars
+    d = (1,) * len(g)
+    index = {e: j for j, e in enumerate(pc.monomials(g, d, n))}
+
+    def dim(fs):
+        return pc.span_rank(pc.generated_vectors(fs, [pc.poly_multidegree(f, g) for f in fs], d, g, index, n))
+    classical = inst.classical[2]
+    bil = [f for f in classical if sum(1 for x in pc.poly_multidegree(f, g) if x) == 2]
+    known = dim(classical)
+    piece = pc.interpolate(inst.variety, d, random.Random(ct.seed_of(t.label, arr, 2, t.seed, "top")), known)
+    return {"monomials": len(index), "dim_ideal": piece.dim_ideal, "certified": known == piece.dim_ideal,
+            "epipolar": dim(bil), "epipolar + (49)": dim(bil + inst.minors), "(49) minors": len(inst.minors),
+            "epipolar + triangulated coplanarity": known, "samples": piece.samples}
+
+
+def _c24_numbers(arrangements) -> dict:
+    per = {a: _c24_top(a) for a in arrangements}
+    gen = per["generic"]
+    return {"per arrangement": per, "certified": all(v["certified"] for v in per.values()),
+            "(49) generates": all(v["epipolar + (49)"] == v["dim_ideal"] for v in per.values()),
+            "coplanarity generates": all(v["epipolar + triangulated coplanarity"] == v["dim_ideal"] for v in per.values()),
+            "generic": f"{gen['epipolar + (49)']} of {gen['dim_ideal']} (the epipolar constraints alone: "
+                       f"{gen['epipolar']})", "arrangements": ", ".join(per)}
+
+
+def _c24_paper(n):
+    return n["certified"] and n["(49) generates"]
+
+
+def _c24_sharper(n):
+    return n["certified"] and not n["(49) generates"] and n["coplanarity generates"]
+
+
+@check("C24", "catalogue-generic", "exact", paper=_c24_paper, sharper=_c24_sharper)
+def c24_catalogue():
+    return Evidence(_c24_numbers(("generic",)), "ideal catalogue family coplanar-4-points (two views, graded per "
+                    "image), the multidegree (1,...,1) of the minor of (49), generic cameras (every arrangement: the "
+                    "exhaustive check)", pc.field_name() + " (certified over QQ)", ct.DEFAULT_SEED)
+
+
+@check("C24", "catalogue-every-arrangement", "exact", paper=_c24_paper, sharper=_c24_sharper, exhaustive=True)
+def c24_catalogue_all():
+    return Evidence(_c24_numbers(ARRANGEMENTS), "as catalogue-generic, on every camera arrangement",
+                    pc.field_name() + " (certified over QQ)", ct.DEFAULT_SEED)

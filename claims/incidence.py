@@ -348,8 +348,14 @@ claim("C24", "eq49-coplanar", "(49)", "M~_pl (49), built from the virtual lines 
       "rank <= 1 exactly for coplanar points and 2 otherwise ({coplanarity_and_degree[cases]} exact and "
       "{coplanarity_and_degree_float_scenes[cases]} float decisions, m = 2..4), but the largest degree of a 2x2 minor in "
       "a single image x_i^j, measured by scaling that image, is {coplanarity_and_degree[largest degree in one image]}: "
-      "the minors are linear, not quadratic, in each image; the equivalence with the homography constraints with pi "
-      "eliminated is not checked", sharper="rank <= 1 exactly when coplanar; the minors are linear in each image",
+      "the minors are linear, not quadratic, in each image. The equivalence with the homography constraints with pi "
+      "eliminated is set-theoretic only: in the multidegree of the minor, one degree in each of the eight images of two "
+      "views (ideal catalogue, family coplanar-4-points, certified over QQ), the epipolar constraints with the minor of "
+      "(49) span {catalogue_generic[generic]}, while the 81 triangulated coplanarity constraints (depth from each row "
+      "of (16), then det[X^1 .. X^4]) with the epipolar constraints span the whole true piece (every arrangement: "
+      "mvrank verify C24 --exhaustive)", sharper="rank <= 1 exactly when coplanar; the minors are linear in each image; "
+      "with the epipolar constraints they do not generate the ideal of coplanar configurations, which the triangulated "
+      "coplanarity constraints do",
       section=S)
 
 

@@ -22,7 +22,7 @@ import zlib
 from dataclasses import dataclass
 
 from theory import pieces as pc
-from theory.families import FAMILIES, build, patterns
+from theory.families import FAMILIES, PER_FEATURE, build, patterns
 
 from .arrangements import ARRANGEMENTS, MIN_VIEWS, cameras
 
@@ -70,9 +70,11 @@ def tasks(families=FAMILIES, views=DEFAULT_VIEWS, arrangements=ARRANGEMENTS, max
                     continue
                 pats = patterns(fam, m)
                 if not pats:
-                    skipped.append({"family": fam, "cameras": arr, "views": m, "reason": f"{fam} has no pattern at m = {m}"})
+                    skipped.append({"family": fam, "cameras": arr, "views": m, "reason": f"{fam} is not computed at m = {m}"})
                 for pat in pats:
                     D = max_degree if max_degree is not None else default_degree(m)
+                    if fam in PER_FEATURE:
+                        D = 1  # degree at most 1 in each feature image: its matrix's minors are multilinear there
                     out.append(Task(fam, pat, arr, m, D, seed, certify, keep_certificates, max_monomials))
     return out, skipped
 
@@ -98,21 +100,24 @@ def run_task(task: Task) -> dict:
     known, known_deg = _verified(inst, minor_deg, classical) if task.certify else ([], [])
     done: dict = {}
     rows, skipped, certificates = [], [], []
-    for d in multidegrees(task.views, task.max_degree):
+    for d in multidegrees(len(groups), task.max_degree):
         n = pc.monomial_count(groups, d)
         if n > task.max_monomials:
             skipped.append({"multidegree": list(d), "monomials": n,
                             "reason": f"more than {task.max_monomials} monomials (--max-monomials)"})
             continue
-        piece = pc.interpolate(inst.variety, d, rng)
+        monos = pc.monomials(groups, d, nvars)
+        index = {e: j for j, e in enumerate(monos)}
+        gen_rows = pc.generated_vectors(known, known_deg, d, groups, index, nvars) if task.certify else []
+        known_dim = pc.span_rank(gen_rows)
+        piece = pc.interpolate(inst.variety, d, rng, known_dim)
         done[d] = piece
         if sum(d) < 2:
             if piece.dim_ideal:
                 raise AssertionError(f"{task}: a non-zero piece in degree {d}")
             continue
-        index = {e: j for j, e in enumerate(piece.monomials)}
         lower = []
-        for v in range(task.views):
+        for v in range(len(groups)):
             if d[v] == 0:
                 continue
             low = tuple(x - (j == v) for j, x in enumerate(d))
@@ -123,15 +128,17 @@ def run_task(task: Task) -> dict:
             lower += pc.lifted_rows(done[low].basis, done[low].monomials, low, v, groups, index, pc.PRIME)
         lower_dim = pc.span_rank(lower)
         dim_minors = pc.span_rank(pc.generated_vectors(inst.minors, minor_deg, d, groups, index, nvars))
-        by_views, acc = {}, []
+        by_views, acc, last = {}, [], None
         for k in (1, 2, 3, 4):
-            acc += classical.get(k, [])
-            by_views[str(k)] = pc.span_rank(pc.generated_vectors([f for f, _ in acc], [g for _, g in acc], d, groups,
-                                                                 index, nvars))
+            new_k = [(f, g) for f, g in classical.get(k, []) if all(a <= b for a, b in zip(g, d))]
+            acc += new_k
+            if new_k or last is None:
+                last = pc.span_rank(pc.generated_vectors([f for f, _ in acc], [g for _, g in acc], d, groups, index,
+                                                         nvars))
+            by_views[str(k)] = last
         certified = None
         if task.certify:
-            gen_rows = pc.generated_vectors(known, known_deg, d, groups, index, nvars)
-            certified = pc.span_rank(gen_rows) == piece.dim_ideal
+            certified = known_dim == piece.dim_ideal
             if not certified:
                 missing = pc.lift_missing(inst.variety, piece, gen_rows)
                 if missing is not None:

@@ -14,6 +14,9 @@ cameras ``Pi_i = [R_i, T_i]`` (a camera scaled by a constant is the same camera;
 * ``point-and-lines``: the point in view 1 and a line through it in each other view; ``M_pl`` (39), rank <= 1;
 * ``coplanar-points`` / ``coplanar-lines``: a point / a line on a known plane ``pi``; ``M_p`` / ``M_l`` with the
   plane row (44), rank <= 1; classical constraints include the homographies (46), (47);
+* ``coplanar-4-points``: four points on a common, unknown plane, all seen in every view; ``M~_pl`` (49) from the
+  virtual features (48), rank <= 1. Its minors are multilinear in the eight images of two views (one degree per
+  *feature* image), so this family is graded per feature image, and it is computed for m = 2 only;
 * ``corner``: a point and three lines (edges) through it, all seen in every view (60); ``M^j``, rank <= 1.
   With several features in one view each image gets its own scale parameter, so that a polynomial homogeneous in
   each view's variables vanishes on the variety only if it does for every rescaling of every feature.
@@ -32,17 +35,19 @@ from math import lcm
 
 import flint
 import sympy as sp
-from sympy.polys.rings import ring
+from sympy.polys.matrices import DomainMatrix
+from sympy.polys.rings import PolyElement, ring
 
 from . import classical
-from .matrices import M_corner, M_l, M_p, M_pl, pattern_matrix
+from .matrices import M_corner, M_l, M_p, M_pl, M_tilde_pl, pattern_matrix
 from .minors import minors
 from .patterns import Pattern
 from .pieces import Poly, Variety, poly_multidegree
 from .symbols import Camera, hat, line_coimage, point_image, reference_camera
 
 FAMILIES = ("points", "lines", "point-on-line", "mixed", "lines-through-point", "point-and-lines",
-            "coplanar-points", "coplanar-lines", "corner")
+            "coplanar-points", "coplanar-lines", "coplanar-4-points", "corner")
+PER_FEATURE = ("coplanar-4-points",)  # graded by feature image, not by view
 PLANE_FAMILIES = ("coplanar-points", "coplanar-lines")
 
 
@@ -56,6 +61,8 @@ def patterns(family: str, m: int) -> list[str | None]:
         return ["p" * k + "l" + "p" * (m - k - 1) for k in range(m)]
     if family == "mixed":
         return ["".join(t) for t in itertools.product("pl", repeat=m) if 2 <= t.count("l") <= m - 1]
+    if family == "coplanar-4-points" and m != 2:
+        return []
     if family not in FAMILIES:
         raise FamilyError(f"unknown family {family!r}; choose from {', '.join(FAMILIES)}")
     return [None]
@@ -75,6 +82,8 @@ def _features(family: str, pattern: str | None, m: int) -> dict[int, list[tuple[
         return {1: [("p", None)], **{i: [("l", ("c", i))] for i in range(2, m + 1)}}
     if family == "corner":
         return {i: [("p", None)] + [("l", ("e", k)) for k in (1, 2, 3)] for i in range(1, m + 1)}
+    if family == "coplanar-4-points":
+        return {i: [("p", k) for k in range(4)] for i in range(1, m + 1)}
     raise FamilyError(f"unknown family {family!r}")
 
 
@@ -131,6 +140,7 @@ def build(family: str, m: int, cams: dict[int, Camera], plane=None, pattern: str
     feats = _features(family, pattern, m)
     P = {1: reference_camera().Pi, **{i: cams[i].Pi for i in range(2, m + 1)}}
     params, X, directions, second = _parameters(family, feats, plane)
+    points4 = _four_coplanar(params) if family == "coplanar-4-points" else None
 
     symbols, groups, images, vecs = [], [], {}, {}
     for i in range(1, m + 1):
@@ -139,22 +149,25 @@ def build(family: str, m: int, cams: dict[int, Camera], plane=None, pattern: str
             if kind == "p":
                 npts += 1
                 sym = point_image(i, npts)
-                value = P[i] * X
+                value = P[i] * (X if lid is None else points4[lid])
             else:
                 nlines += 1
                 sym = line_coimage(i, nlines)
                 value = (P[i] * X).cross(P[i] * second) if second is not None else \
                     (P[i] * X).cross(P[i][:, :3] * directions[lid])
             vecs[(i, kind, npts if kind == "p" else nlines)] = sym
-            if len(feats[i]) > 1:  # each feature's image has its own scale: the variety lives in a product of P^2s
+            if family in PER_FEATURE:
+                groups.append([])
+            if len(feats[i]) > 1 and family not in PER_FEATURE:  # each image its own scale (a product of P^2s)
                 scale = sp.Symbol(f"s{i}_{kind}{npts if kind == 'p' else nlines}")
                 params.append(scale)
                 value = scale * value
             for s, v in zip(sym, value):
-                group.append(len(symbols))
+                (groups[-1] if family in PER_FEATURE else group).append(len(symbols))
                 symbols.append(s)
                 images[s] = sp.expand(v)
-        groups.append(group)
+        if family not in PER_FEATURE:
+            groups.append(group)
 
     ctx = flint.fmpz_mpoly_ctx.get(tuple(str(p) for p in params), "lex")
     variety = Variety([ctx.from_dict(_int_dict(sp.Poly(images[s], *params).as_dict())) for s in symbols], groups)
@@ -167,6 +180,14 @@ def build(family: str, m: int, cams: dict[int, Camera], plane=None, pattern: str
     return inst
 
 
+def _four_coplanar(params) -> list[sp.Matrix]:
+    """``X^1, X^2, X^3`` free (parameters ``a``, ``g``, ``h``) and ``X^4 = X^1 + s (X^2 - X^1) + t (X^3 - X^1)``."""
+    X1 = sp.Matrix(params[0:3] + [1])
+    X2, X3 = sp.Matrix(params[3:6] + [1]), sp.Matrix(params[6:9] + [1])
+    s, t = params[9], params[10]
+    return [X1, X2, X3, X1 + s * (X2 - X1) + t * (X3 - X1)]
+
+
 def _int_dict(d) -> dict:
     return {tuple(e): int(c) for e, c in d.items() if c}
 
@@ -177,6 +198,9 @@ def _ints(f) -> Poly:
 
 def _parameters(family, feats, plane):
     """Parameters, the point ``X``, the line directions by line id, and the second point of a plane line."""
+    if family == "coplanar-4-points":
+        return list(sp.symbols("a1:4")) + list(sp.symbols("g1:4")) + list(sp.symbols("h1:4")) + \
+            list(sp.symbols("s t")), None, {}, None
     if family in PLANE_FAMILIES:
         B = plane_basis(plane)
         u = sp.symbols("u1:4")
@@ -216,6 +240,8 @@ def _matrix(family, pattern, feats, vecs, cams, plane, m):
     if family == "corner":
         lines = {i: [vecs[(i, "l", k)] for k in (1, 2, 3)] for i in feats}
         return M_corner(xs, lines, cams), 1
+    if family == "coplanar-4-points":
+        return M_tilde_pl({i: [vecs[(i, "p", k)] for k in (1, 2, 3, 4)] for i in feats}, cams), 1
     pat = Pattern(pattern)
     features = {i: xs.get(i, ls.get(i)) for i in feats}
     return pattern_matrix(pat, features, cams), pat.rank_bound
@@ -234,10 +260,15 @@ def _classical(inst: Instance, feats, vecs, P, plane, R, max_monomials) -> dict[
 
     def keep(k, exprs):
         for e in exprs:
-            e = sp.expand(e)
-            if e == 0:
+            if isinstance(e, PolyElement):
+                f = _ints(dict(e.items()))
+            else:
+                e = sp.expand(e)
+                if e == 0:
+                    continue
+                f = _ints(dict(R(e).items()))
+            if not f:
                 continue
-            f = _ints(dict(R(e).items()))
             key = tuple(sorted(f.items()))
             if key in seen or not inst.variety.vanishes(f):
                 continue
@@ -252,6 +283,8 @@ def _classical(inst: Instance, feats, vecs, P, plane, R, max_monomials) -> dict[
         for (ka, va), (kb, vb) in itertools.combinations(ch, 2):
             if {ka, kb} == {"p", "l"}:
                 keep(1, [(sp.Matrix(va).T * sp.Matrix(vb))[0]])
+    if inst.family == "coplanar-4-points":
+        keep(2, _triangulated_coplanarity(choices, P, R))
     views = sorted(choices)
     B = None if plane is None else plane_basis(plane)
     tensors: dict = {}
@@ -263,6 +296,34 @@ def _classical(inst: Instance, feats, vecs, P, plane, R, max_monomials) -> dict[
                 kinds = "".join(k for k, _ in pick)
                 fs = [f for _, f in pick]
                 keep(size, _shapes(kinds, fs, list(sub), P, B, tensors))
+    return out
+
+
+def _triangulated_coplanarity(choices, P, R) -> list:
+    """Four points triangulated from views 1 and ``b`` are coplanar: ``det[X^1 .. X^4] = 0`` with
+    ``X^j = [-(hat(x_b^j) T_b)_r x_1^j; (hat(x_b^j) R_b x_1^j)_r]`` (depth from row ``r`` of (16)), for every choice of
+    rows: the four-point coplanarity with the plane eliminated, in multidegree one per image. Determinants are
+    taken in the polynomial ring ``R`` (expanding them as expressions is two orders of magnitude slower)."""
+    out = []
+    dom = R.to_domain()
+    for b in sorted(choices):
+        if b == 1:
+            continue
+        Rb, Tb = P[b][:, :3], P[b][:, 3]
+        x1 = [f for _, f in choices[1]]
+        xb = [f for _, f in choices[b]]
+        entries = []
+        for j in range(4):
+            H = hat(xb[j])
+            per_row = []
+            for r in range(3):
+                col = (-(H * Tb)[r] * sp.Matrix(x1[j])).col_join(sp.Matrix([(H * Rb * sp.Matrix(x1[j]))[r]]))
+                per_row.append([R(sp.expand(v)) for v in col])
+            entries.append(per_row)
+        for rows in itertools.product(range(3), repeat=4):
+            cols = [entries[j][r] for j, r in enumerate(rows)]
+            M = DomainMatrix([[cols[c][i] for c in range(4)] for i in range(4)], (4, 4), dom)
+            out.append(M.det())
     return out
 
 

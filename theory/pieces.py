@@ -91,6 +91,7 @@ class Variety:
     groups: list[list[int]]
     sample_bound: int = 60
     _powers: dict = field(default_factory=dict, repr=False)
+    _image_ctx: object = field(default=None, repr=False)
 
     @property
     def nvars(self) -> int:
@@ -111,12 +112,13 @@ class Variety:
         return out
 
     def vanishes(self, f: Poly) -> bool:
-        """``f(phi) == 0`` exactly."""
-        total = self.images[0].context().constant(0)
-        for e, c in f.items():
-            if c:
-                total += self.composed(e) * c
-        return total.is_zero()
+        """``f(phi) == 0`` exactly (python-flint's composition of multivariate polynomials)."""
+        if not f:
+            return True
+        if self._image_ctx is None:
+            self._image_ctx = flint.fmpz_mpoly_ctx.get(tuple(f"y{k}" for k in range(self.nvars)), "lex")
+        g = self._image_ctx.from_dict({e: c for e, c in f.items() if c})
+        return g.compose(*self.images).is_zero()
 
     def samples(self, rng: random.Random, n: int) -> tuple[list[list[int]], list[list[int]]]:
         """``n`` random integer parameter points and the integer images there (points of the variety)."""
@@ -208,35 +210,49 @@ def lifted_rows(basis: list[list[int]], monos_low, d_low, v: int, groups, index:
 
 @dataclass
 class Piece:
-    """The computed facts of one multidegree."""
+    """The computed facts of one multidegree; the kernel basis mod PRIME (one vector per free column of
+    ``rref(E)``) is formed when first asked for."""
     d: tuple[int, ...]
     monomials: list
     dim_ideal: int
-    basis: list  # kernel basis mod PRIME (one vector per free column of rref(E))
     samples: int
+    _rows: object = field(default=None, repr=False)
+    _basis: list | None = field(default=None, repr=False)
+
+    @property
+    def basis(self) -> list:
+        if self._basis is None:
+            self._basis = kernel_basis(self._rows, len(self.monomials), PRIME)
+            if len(self._basis) != self.dim_ideal:
+                raise AssertionError("kernel dimension changed")
+        return self._basis
 
 
-def interpolate(variety: Variety, d, rng: random.Random) -> Piece:
+def interpolate(variety: Variety, d, rng: random.Random, known_dim: int = 0) -> Piece:
     """The interpolated piece of degree ``d`` over GF(PRIME).
 
-    Samples are added (doubling, from 32) until the evaluation rank ``r`` is at most ``samples - SAMPLE_MARGIN``:
-    then ``SAMPLE_MARGIN`` further generic points did not raise it, or all ``N`` columns are independent."""
+    ``known_dim``: the dimension of a subspace of ``I(V)_d`` already known, so ``rank E <= N - known_dim``.
+    Samples are added (doubling from 32, or at once up to the bound when ``known_dim > 0``; never beyond
+    ``N - known_dim + SAMPLE_MARGIN``) until the evaluation rank
+    ``r`` is at most ``samples - SAMPLE_MARGIN`` (``SAMPLE_MARGIN`` further generic points did not raise it) or
+    reaches ``N - known_dim``."""
     monos = monomials(variety.groups, d, variety.nvars)
     n = len(monos)
+    most = n - known_dim
     pts: list = []
     params: list = []
-    target = min(n, 32) + SAMPLE_MARGIN
+    # with a known subspace the rank is usually close to its bound: one evaluation at the bound saves the doubling
+    target = (most if known_dim else min(most, 32)) + SAMPLE_MARGIN
     while True:
         new_params, new_pts = variety.samples(rng, target - len(pts))
         pts += new_pts
         params += new_params
         rows = evaluation_rows(pts, variety.groups, d, variety.nvars, PRIME)
         rank = span_rank(rows)
-        if rank <= len(pts) - SAMPLE_MARGIN or rank == n:
+        if rank <= len(pts) - SAMPLE_MARGIN or rank >= most:
             break
-        target = min(n, 2 * len(pts)) + SAMPLE_MARGIN
-    basis = kernel_basis(rows, n, PRIME)
-    piece = Piece(tuple(d), monos, len(basis), basis, len(pts))
+        target = min(most, 2 * len(pts)) + SAMPLE_MARGIN
+    piece = Piece(tuple(d), monos, n - rank, len(pts), rows)
     piece._points, piece.parameters = pts, params
     return piece
 
