@@ -180,6 +180,9 @@ def _choices(given, allowed, flag, UsageError):
 
 def add_parser(sub, jobs, help_text, func):
     from numeric.catalogue import DEFAULT_SEED, MAX_MONOMIALS
+
+    from .cli import _int_in
+    _degree, _cap = _int_in("--max-degree", 1, 4), _int_in("--max-monomials", 10, 20000)
     i = sub.add_parser("ideals", help=help_text, description=help_text)
     i.add_argument("--family", action="append", help="a family (repeatable or comma-separated): points, lines, "
                    "point-on-line, mixed, lines-through-point, point-and-lines, coplanar-points, coplanar-lines, corner "
@@ -200,24 +203,3 @@ def add_parser(sub, jobs, help_text, func):
     i.add_argument("--force", action="store_true", help="let a partial run replace a complete one")
     i.set_defaults(func=func)
 
-
-def _degree(text: str) -> int:
-    import argparse
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--max-degree takes a whole number from 1 to 4 (got {text!r})") from None
-    if not 1 <= v <= 4:
-        raise argparse.ArgumentTypeError(f"--max-degree takes a whole number from 1 to 4 (got {v})")
-    return v
-
-
-def _cap(text: str) -> int:
-    import argparse
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--max-monomials takes a whole number from 10 to 20000 (got {text!r})") from None
-    if not 10 <= v <= 20000:
-        raise argparse.ArgumentTypeError(f"--max-monomials takes a whole number from 10 to 20000 (got {v})")
-    return v
