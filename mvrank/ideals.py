@@ -179,17 +179,18 @@ def _choices(given, allowed, flag, UsageError):
 
 
 def add_parser(sub, jobs, help_text, func):
+    from numeric.arrangements import ARRANGEMENTS
     from numeric.catalogue import DEFAULT_SEED, MAX_MONOMIALS
+    from theory.families import FAMILIES
 
     from .cli import _int_in
     _degree, _cap = _int_in("--max-degree", 1, 4), _int_in("--max-monomials", 10, 20000)
     i = sub.add_parser("ideals", help=help_text, description=help_text)
-    i.add_argument("--family", action="append", help="a family (repeatable or comma-separated): points, lines, "
-                   "point-on-line, mixed, lines-through-point, point-and-lines, coplanar-points, coplanar-lines, corner "
-                   "(default: all)")
+    i.add_argument("--family", action="append", help="a family (repeatable or comma-separated): "
+                   f"{', '.join(FAMILIES)} (default: all)")
     i.add_argument("--views", action="append", help="views m: N, A..B or A,B (repeatable; default: 2, 3, 4)")
-    i.add_argument("--cameras", action="append", help="camera arrangements: generic, collinear, three-collinear, coplanar, "
-                   "affine (repeatable or comma-separated; default: all)")
+    i.add_argument("--cameras", action="append", help=f"camera arrangements: {', '.join(ARRANGEMENTS)} (repeatable or "
+                   "comma-separated; default: all)")
     i.add_argument("--max-degree", type=_degree, help="largest degree per view D (default: 2 for m <= 3, 1 for m >= 4)")
     i.add_argument("--max-monomials", type=_cap, default=MAX_MONOMIALS, help="skip (and list) pieces with more "
                    f"monomials than this, 10..20000 (default: {MAX_MONOMIALS})")
@@ -197,7 +198,7 @@ def add_parser(sub, jobs, help_text, func):
     i.add_argument("--out", default="mvrank-out/ideals", help="output directory, or - for standard output with one "
                    "--format (default: mvrank-out/ideals)")
     i.add_argument("--jobs", type=jobs, default=2, help="worker processes (default: 2)")
-    i.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"seed of cameras and samples (default: {DEFAULT_SEED})")
+    i.add_argument("--seed", type=_int_in("--seed", 0, 2 ** 31 - 1), default=DEFAULT_SEED, help=f"seed of cameras and samples (default: {DEFAULT_SEED})")
     i.add_argument("--certificates", metavar="DIR", help="also write each certified row's exact basis, images and "
                    "generators as JSON to DIR, with recheck.py (sympy only)")
     i.add_argument("--force", action="store_true", help="let a partial run replace a complete one")

@@ -26,7 +26,8 @@ def _one_error_line(capsys, needle=""):
 
 # ---------------------------------------------------------------- Ctrl-C
 @pytest.mark.parametrize("argv", [["tables", "--views", "5", "--jobs", "2"], ["verify"], ["precision"],
-                                  ["simulate", "--trials", "1000", "--methods", "points,mixed"]], ids=["tables", "verify", "precision", "simulate"])
+                                  ["simulate", "--trials", "1000", "--methods", "points,mixed"], ["ideals", "--jobs", "2"]],
+                         ids=["tables", "verify", "precision", "simulate", "ideals"])
 @pytest.mark.parametrize("group", [False, True], ids=["main-process", "process-group"])
 def test_one_sigint_stops_the_command_quickly_without_traceback_or_output(argv, group, tmp_path):
     out = tmp_path / "out"
@@ -57,7 +58,7 @@ def a_file(tmp_path):
     return f
 
 
-@pytest.mark.parametrize("cmd", [["tables"], ["verify"], ["precision"], ["simulate"]], ids=lambda c: c[0])
+@pytest.mark.parametrize("cmd", [["tables"], ["verify"], ["precision"], ["simulate"], ["ideals"]], ids=lambda c: c[0])
 @pytest.mark.parametrize("target", ["/proc/x", "FILE", "FILE/sub", "/dev/full"])
 def test_bad_out_is_refused_before_any_work(cmd, target, a_file, capsys):
     target = target.replace("FILE", str(a_file))
@@ -84,6 +85,7 @@ def test_a_partial_run_does_not_replace_a_complete_one(tmp_path, capsys):
     _one_error_line(capsys, "--force")
     assert (out / "ledger.md").read_text() == "complete"
     assert main(["tables", "--patterns", "pp", "--out", str(out)]) == 2
+    assert main(["ideals", "--family", "points", "--views", "2", "--out", str(out)]) == 2
     assert main(["verify", "C01", "--out", str(out), "--force"]) == 0
     assert json.loads((out / "mvrank-run.json").read_text()) == {"command": "mvrank verify C01", "complete": False}
 
