@@ -20,7 +20,7 @@ import functools
 import random
 
 from numeric import catalogue as ct
-from numeric.arrangements import ARRANGEMENTS
+from numeric.arrangements import ARRANGEMENTS, MIN_VIEWS
 from theory import pieces as pc
 
 from .core import Evidence, check
@@ -322,5 +322,6 @@ def c24_catalogue():
 
 @check("C24", "catalogue-every-arrangement", "exact", paper=_c24_paper, sharper=_c24_sharper, exhaustive=True)
 def c24_catalogue_all():
-    return Evidence(_c24_numbers(ARRANGEMENTS), "as catalogue-generic, on every camera arrangement",
+    two_views = tuple(a for a in ARRANGEMENTS if MIN_VIEWS.get(a, 2) <= 2)  # three-collinear needs three views
+    return Evidence(_c24_numbers(two_views), "as catalogue-generic, on every camera arrangement of two views",
                     pc.field_name() + " (certified over QQ)", ct.DEFAULT_SEED)
