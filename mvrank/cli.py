@@ -449,7 +449,7 @@ def build_parser() -> argparse.ArgumentParser:
     sm.set_defaults(func=cmd_simulate)
 
     from .ideals import add_parser as add_ideals
-    add_ideals(sub, jobs, COMMANDS["ideals"], cmd_ideals)
+    add_ideals(sub, jobs, COMMANDS["ideals"], cmd_ideals, _int_in)
     return p
 
 

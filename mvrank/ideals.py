@@ -178,13 +178,12 @@ def _choices(given, allowed, flag, UsageError):
     return tuple(dict.fromkeys(names))
 
 
-def add_parser(sub, jobs, help_text, func):
+def add_parser(sub, jobs, help_text, func, int_in):
+    """The ``ideals`` subcommand; ``int_in`` is the command's validator of integer options (no import of the CLI)."""
     from numeric.arrangements import ARRANGEMENTS
     from numeric.catalogue import DEFAULT_SEED, MAX_MONOMIALS
     from theory.families import FAMILIES
-
-    from .cli import _int_in
-    _degree, _cap = _int_in("--max-degree", 1, 4), _int_in("--max-monomials", 10, 20000)
+    _degree, _cap = int_in("--max-degree", 1, 4), int_in("--max-monomials", 10, 20000)
     i = sub.add_parser("ideals", help=help_text, description=help_text)
     i.add_argument("--family", action="append", help="a family (repeatable or comma-separated): "
                    f"{', '.join(FAMILIES)} (default: all)")
@@ -198,7 +197,8 @@ def add_parser(sub, jobs, help_text, func):
     i.add_argument("--out", default="mvrank-out/ideals", help="output directory, or - for standard output with one "
                    "--format (default: mvrank-out/ideals)")
     i.add_argument("--jobs", type=jobs, default=2, help="worker processes (default: 2)")
-    i.add_argument("--seed", type=_int_in("--seed", 0, 2 ** 31 - 1), default=DEFAULT_SEED, help=f"seed of cameras and samples (default: {DEFAULT_SEED})")
+    i.add_argument("--seed", type=int_in("--seed", 0, 2 ** 31 - 1), default=DEFAULT_SEED,
+                   help=f"seed of cameras and samples (default: {DEFAULT_SEED})")
     i.add_argument("--certificates", metavar="DIR", help="also write each certified row's exact basis, images and "
                    "generators as JSON to DIR, with recheck.py (sympy only)")
     i.add_argument("--force", action="store_true", help="let a partial run replace a complete one")

@@ -3,8 +3,8 @@
     python tools/mutation.py [--jobs 2] [--only ID ...] [--full-for-survivors] [--out docs/mutation.md]
 
 A mutant is a textual change of one line of ``theory/matrices.py``, ``theory/symbols.py``, ``theory/classify.py``,
-``numeric/ranks.py``, ``numeric/factorization.py``, ``numeric/forming.py`` or ``numeric/configurations.py`` (it must
-match exactly once). It is *killed* when ``pytest -x`` on its selection fails. The selection names the tests that
+``theory/families.py``, ``theory/pieces.py``, ``numeric/ranks.py``, ``numeric/factorization.py``,
+``numeric/forming.py``, ``numeric/configurations.py`` or ``numeric/arrangements.py`` (it must match exactly once). It is *killed* when ``pytest -x`` on its selection fails. The selection names the tests that
 ought to notice (a subset of the default run, for speed); ``--full-for-survivors`` reruns each survivor against the
 whole default test run before calling it a survivor. The score and the time are printed and written to ``--out``.
 """
@@ -127,6 +127,26 @@ CATALOGUE = (
     Mutant("A06", "numeric/factorization.py", "        out.append(-np.dot(u, v) / np.dot(u, u))",
            "        out.append(np.dot(u, v) / np.dot(u, u))", k("C37") + ("tests/test_factorization.py",),
            "the sign of the two-view depths (and so the eight-point cheirality test)"),
+    # the ideal catalogue: wrong varieties, wrong generator sets, a wrong kernel
+    Mutant("Y01", "theory/families.py", "value = P[i] * (X if lid is None else points4[lid])",
+           "value = P[1] * (X if lid is None else points4[lid])", ("tests/test_catalogue.py",),
+           "every view images the point through camera 1"),
+    Mutant("Y02", "theory/families.py", "(P[i] * X).cross(P[i][:, :3] * directions[lid])",
+           "(P[i] * X).cross(directions[lid])", ("tests/test_catalogue.py",), "line directions not rotated into the view"),
+    Mutant("Y03", "theory/families.py", "return (Pb * B) * (Pa * B).adjugate()", "return (Pb * B) * (Pa * B).T",
+           ("tests/test_catalogue.py",), "a wrong homography: the plane families lose their classical constraints"),
+    Mutant("Y04", "theory/families.py", "return M_l(ls, cams), 2", "return M_l(ls, cams), 1", k("C19", "C26"),
+           "lines through a point given the one-line rank bound"),
+    Mutant("Y05", "theory/families.py", "for rows in itertools.product(range(3), repeat=4):",
+           "for rows in [(0, 0, 0, 0)]:", k("C24"), "one triangulated coplanarity constraint instead of 81"),
+    Mutant("P01", "theory/pieces.py", "SAMPLE_MARGIN = 12", "SAMPLE_MARGIN = 0", ("tests/test_catalogue.py",),
+           "interpolation stops without spare samples"),
+    Mutant("P02", "theory/pieces.py", "basis[:, pivots] = (-top[:, free].T) % p", "basis[:, pivots] = (top[:, free].T) % p",
+           k("C26", "C13"), "kernel vectors with the wrong sign (not in the kernel)"),
+    Mutant("P03", "theory/pieces.py", "if not f:\n            return True", "if True:\n            return True",
+           ("tests/test_catalogue.py",), "every polynomial declared to vanish on the variety"),
+    Mutant("N01", "numeric/arrangements.py", "cams[i] = camera_at(t * d, draw)", "cams[i] = camera_at(t * draw.nonzero(), draw)",
+           k("C26", "C13"), "collinear centres that are not collinear"),
 )
 
 
