@@ -1,5 +1,5 @@
 """Claims decided from the ideal catalogue (:mod:`numeric.catalogue`) on every camera arrangement: C08, C09, C13,
-C18, C19, C26.
+C18, C19, C24, C26.
 
 Each check reads the catalogue's rows (computed once per session for the families it needs, default seed) and
 states, per arrangement, how a set of generators compares with the true ideal ``I(V)`` in the degrees computed:
