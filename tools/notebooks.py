@@ -1,0 +1,104 @@
+"""Build, execute and refresh the notebooks: ``notebooks/src/NN_name.py`` (percent format: ``# %%`` code cells,
+``# %% [markdown]`` cells) becomes ``notebooks/NN_name.ipynb``, executed from a clean kernel with its outputs kept.
+
+    python tools/notebooks.py            # rebuild and execute every notebook (the committed outputs)
+    python tools/notebooks.py --check    # execute and compare text outputs with the committed ones (exit 1 if not)
+
+The sources are plain Python so that a diff is reviewable; the ``.ipynb`` files carry the outputs a reader sees
+on a fresh checkout. Text outputs are compared without execution counts, timings or image data.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "notebooks" / "src"
+OUT = ROOT / "notebooks"
+CELL_TIMEOUT = 240
+
+
+def cells_of(source: str) -> list:
+    """Percent-format cells: ``# %% [markdown]`` starts a markdown cell (its lines without ``# ``), ``# %%`` code."""
+    cells, kind, lines = [], None, []
+
+    def flush():
+        text = "\n".join(lines).strip("\n")
+        if kind == "markdown":
+            cells.append(nbformat.v4.new_markdown_cell(re.sub(r"^# ?", "", text, flags=re.M)))
+        elif kind == "code" and text:
+            cells.append(nbformat.v4.new_code_cell(text))
+    for line in source.splitlines():
+        if line.startswith("# %%"):
+            flush()
+            kind, lines = ("markdown" if "[markdown]" in line else "code"), []
+        elif kind is not None:
+            lines.append(line)
+    flush()
+    return cells
+
+
+def build(src: Path):
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nb.cells = cells_of(src.read_text())
+    return nb
+
+
+def execute(nb):
+    NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(ROOT)}}).execute()
+    for c in nb.cells:
+        c.metadata.pop("execution", None)
+    return nb
+
+
+def text_outputs(nb) -> list:
+    """Per code cell, its text outputs (stream text, text/plain results, errors), for comparison."""
+    out = []
+    for c in nb.cells:
+        if c.cell_type != "code":
+            continue
+        texts = []
+        for o in c.get("outputs", []):
+            if o.output_type == "stream":
+                texts.append(o.text)
+            elif o.output_type in ("execute_result", "display_data"):
+                texts.append(o.get("data", {}).get("text/plain", "") if "image/png" not in o.get("data", {}) else "<image>")
+            elif o.output_type == "error":
+                texts.append(f"{o.ename}: {o.evalue}")
+        out.append(texts)
+    return out
+
+
+def notebooks() -> list[Path]:
+    return sorted(SRC.glob("[0-9][0-9]_*.py"))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--check", action="store_true", help="compare with the committed outputs instead of writing")
+    ap.add_argument("names", nargs="*", help="notebook names (default: all)")
+    args = ap.parse_args(argv)
+    bad = 0
+    for src in notebooks():
+        if args.names and src.stem not in args.names:
+            continue
+        target = OUT / f"{src.stem}.ipynb"
+        nb = execute(build(src))
+        if args.check:
+            same = target.exists() and text_outputs(nbformat.read(target, as_version=4)) == text_outputs(nb)
+            print(f"{src.stem}: {'current' if same else 'DIFFERS'}")
+            bad += not same
+        else:
+            nbformat.write(nb, target)
+            print(f"wrote {target.relative_to(ROOT)}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
