@@ -59,6 +59,19 @@ def _bar(done: int, total: int, what: str, t0: float) -> None:
     sys.stderr.flush()
 
 
+def _counting(total: int, what: str, t0: float):
+    """A progress callback: the bar on a terminal, the line itself otherwise (a log keeps every line)."""
+    done = [0]
+
+    def report(msg: str) -> None:
+        done[0] += 1
+        if sys.stderr.isatty():
+            _bar(min(done[0], total), total, what, t0)
+        else:
+            _progress(msg)
+    return report
+
+
 def _int_in(name: str, lo: int, hi: int):
     def conv(text: str) -> int:
         try:
@@ -240,7 +253,7 @@ def cmd_precision(args) -> int:
     from numeric import precision as prec
     from .output import manifest, strict_json, write_atomically
     out = _out_dir(args, args.max_k == 110)
-    doc = prec.study(args.max_k, _progress)
+    doc = prec.study(args.max_k, _counting(len(prec.FAMILIES), "families", time.perf_counter()))
     files = {out / "precision.md": prec.to_markdown(doc), out / "precision.json": strict_json(doc, indent=1) + "\n",
              out / "mvrank-run.json": manifest(f"mvrank precision --max-k {args.max_k}", args.max_k == 110)}
     write_atomically(files)
@@ -264,7 +277,9 @@ def cmd_verify(args) -> int:
     complete = not wanted or wanted == set(claims)
     out = _out_dir(args, complete)
     t0 = time.perf_counter()
-    rows = run_claims(wanted, args.exhaustive, _progress)
+    total = sum(1 for cid, c in claims.items() if not wanted or cid in wanted
+                for ch in c.checks if args.exhaustive or not ch.exhaustive)
+    rows = run_claims(wanted, args.exhaustive, _counting(total, "checks", t0))
     command = "mvrank verify" + (" " + " ".join(sorted(wanted)) if wanted else "") + (" --exhaustive" if args.exhaustive else "")
     files = {out / "ledger.md": to_markdown(rows), out / "ledger.json": to_json(rows),
              out / "mvrank-run.json": manifest(command, complete)}

@@ -1,8 +1,8 @@
 """Build, execute and refresh the notebooks: ``notebooks/src/NN_name.py`` (percent format: ``# %%`` code cells,
 ``# %% [markdown]`` cells) becomes ``notebooks/NN_name.ipynb``, executed from a clean kernel with its outputs kept.
 
-    python tools/notebooks.py            # rebuild and execute every notebook (the committed outputs)
-    python tools/notebooks.py --check    # execute and compare text outputs with the committed ones (exit 1 if not)
+    python tools/notebooks.py            # rebuild and execute every notebook, refresh the README's tour excerpts
+    python tools/notebooks.py --check    # execute and compare with what is committed (exit 1 if anything differs)
 
 The sources are plain Python so that a diff is reviewable; the ``.ipynb`` files carry the outputs a reader sees
 on a fresh checkout. Text outputs are compared without execution counts, timings or image data.
@@ -75,6 +75,47 @@ def text_outputs(nb) -> list:
     return out
 
 
+# The README's tour: each excerpt is the head of a real command's output, between <!-- tour:NAME --> markers.
+TOUR = {
+    "tables": (["tables", "--patterns", "ppp", "lpp", "--format", "md", "--out", "-"], 14),
+    "check": (["check", "examples/mismatch.json"], 12),
+    "ideals": (["ideals", "--family", "lines", "--views", "4", "--cameras", "collinear", "--format", "md", "--out", "-"], 22),
+    "simulate": (["simulate", "--trials", "5", "--levels", "2", "--methods", "eight-point,points,mixed", "--out",
+                  "{tmp}"], None),
+    "precision": (["precision", "--max-k", "16", "--out", "{tmp}"], None),
+}
+TOUR_FILES = {"simulate": ("simulation.md", 12), "precision": ("precision.md", 10)}
+
+
+def tour_excerpt(name: str) -> str:
+    """Run the tour command ``name`` and return the head of its output (stdout, or the file it writes)."""
+    import subprocess
+    import tempfile
+    argv, lines = TOUR[name]
+    with tempfile.TemporaryDirectory() as tmp:
+        argv = [a.replace("{tmp}", tmp) for a in argv]
+        res = subprocess.run([sys.executable, "-m", "mvrank.cli", *argv], cwd=ROOT, capture_output=True, text=True,
+                             timeout=600)
+        if name in TOUR_FILES:
+            fname, lines = TOUR_FILES[name]
+            text = (Path(tmp) / fname).read_text()
+        else:
+            text = res.stdout
+    head = text.splitlines()[:lines]
+    return "    $ mvrank " + " ".join(a if a != tmp else "DIR" for a in argv).replace(tmp, "DIR") + "\n" + \
+        "\n".join(("    " + ln).rstrip() for ln in head) + "\n    ...\n"
+
+
+def readme_with_tour(text: str) -> str:
+    for name in TOUR:
+        pattern = re.compile(rf"(<!-- tour:{name} -->\n).*?(<!-- /tour -->)", re.S)
+        if not pattern.search(text):
+            raise SystemExit(f"README.md has no <!-- tour:{name} --> block")
+        excerpt = tour_excerpt(name)
+        text = pattern.sub(lambda m: m.group(1) + "\n" + excerpt + "\n" + m.group(2), text)
+    return text
+
+
 def notebooks() -> list[Path]:
     return sorted(SRC.glob("[0-9][0-9]_*.py"))
 
@@ -97,6 +138,16 @@ def main(argv=None) -> int:
         else:
             nbformat.write(nb, target)
             print(f"wrote {target.relative_to(ROOT)}")
+    if not args.names:
+        readme = ROOT / "README.md"
+        fresh = readme_with_tour(readme.read_text())
+        if args.check:
+            same = fresh == readme.read_text()
+            print(f"README tour: {'current' if same else 'DIFFERS'}")
+            bad += not same
+        else:
+            readme.write_text(fresh)
+            print("refreshed the README's tour")
     return 1 if bad else 0
 
 
