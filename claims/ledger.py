@@ -26,6 +26,15 @@ def run_claim(c: Claim, exhaustive: bool = False, progress: Callable[[str], None
     return out
 
 
+def live(cid: str) -> str:
+    """Run a claim's (non-exhaustive) checks now and say what they computed: for the notebooks."""
+    from . import load_all
+    c = load_all()[cid]
+    outs = run_claim(c)
+    verdicts = ", ".join(f"{o.check.name}: {o.verdict}" for o in outs)
+    return f"{cid} {c.slug} (recorded: {c.verdict}; computed now: {verdicts})\n{c.render_finding(outs)}"
+
+
 def _scene(c: Claim, outcomes: list[Outcome]) -> dict | None:
     """The configuration of a refuted or refined claim, as an ``mvrank check`` scene, with the rank it has."""
     if c.verdict not in ("fails", "refined"):

@@ -57,3 +57,12 @@ assert exact_rank(N_l(ls, sc.cams)) == 2 and exact_rank(M_l(ls, sc.cams)) == 1
 
 # %%
 M_p({i: point_image(i) for i in (1, 2)}, symbolic_cameras(2))
+
+# %% [markdown]
+# The ledger's checks for the claims of this part that are not plain `holds`, run now from the registry (each
+# builds its configurations, exact and in floating point, and the finding is filled from what they computed):
+
+# %%
+from claims.ledger import live
+print(live("C05"))
+print()

@@ -47,3 +47,12 @@ import json
 ledger = {c["id"]: c for c in json.load(open("docs/ledger/ledger.json"))["claims"]}
 for cid in ("C03", "C04", "C05", "C06", "C07", "C08", "C09", "C10"):
     print(cid, ledger[cid]["slug"], "-", ledger[cid]["verdict"])
+
+# %% [markdown]
+# The ledger's checks for the claims of this part that are not plain `holds`, run now from the registry (each
+# builds its configurations, exact and in floating point, and the finding is filled from what they computed):
+
+# %%
+from claims.ledger import live
+print(live("C07"))
+print()

@@ -45,3 +45,18 @@ import json
 ledger = {c["id"]: c for c in json.load(open("docs/ledger/ledger.json"))["claims"]}
 for cid in ("C25", "C26", "C27", "C28", "C29"):
     print(cid, ledger[cid]["slug"], "-", ledger[cid]["verdict"])
+
+# %% [markdown]
+# The ledger's checks for the claims of this part that are not plain `holds`, run now from the registry (each
+# builds its configurations, exact and in floating point, and the finding is filled from what they computed):
+
+# %%
+from claims.ledger import live
+print(live("C25"))
+print()
+print(live("C27"))
+print()
+print(live("C28"))
+print()
+print(live("C29"))
+print()

@@ -59,3 +59,12 @@ import json
 ledger = {c["id"]: c for c in json.load(open("docs/ledger/ledger.json"))["claims"]}
 for cid in ("C34", "C35", "C36", "C37", "C38"):
     print(cid, ledger[cid]["slug"], "-", ledger[cid]["verdict"])
+
+# %% [markdown]
+# The ledger's checks for the claims of this part that are not plain `holds`, run now from the registry (each
+# builds its configurations, exact and in floating point, and the finding is filled from what they computed):
+
+# %%
+from claims.ledger import live
+print(live("C35"))
+print()
