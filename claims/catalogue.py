@@ -111,20 +111,14 @@ def c08_catalogue():
 def _c09_arrangement(arr: str) -> dict:
     """The trilinears (19) of views (1, 2, 3) (the minors of M_p across blocks 2 and 3) with and without the
     bilinear (18) of views (1, 2): generated dimensions in (1,1,1) and the top degree (2,2,2)."""
-    t = [t for t in ct.tasks(("points",), (3,), (arr,))[0]][0]
+    t = ct.tasks(("points",), (3,), (arr,))[0][0]
     inst, _, _ = ct.instance_of(t)
-    g = inst.groups
+    g, n = inst.groups, inst.variety.nvars
     tri = [f for f in inst.minors if pc.poly_multidegree(f, g) == (1, 1, 1)]
     bil = [f for f in inst.classical[2] if pc.poly_multidegree(f, g) == (1, 1, 0)]
-    out = {}
-    for d in ((1, 1, 1), (2, 2, 2)):
-        monos = pc.monomials(g, d, inst.variety.nvars)
-        index = {e: j for j, e in enumerate(monos)}
-
-        def dim(fs):
-            return pc.span_rank(pc.generated_vectors(fs, [pc.poly_multidegree(f, g) for f in fs], d, g, index,
-                                                     inst.variety.nvars))
-        out["".join(map(str, d))] = {"trilinears": dim(tri), "trilinears+bilinear": dim(tri + bil)}
+    out = {"".join(map(str, d)): {"trilinears": pc.generated_dim(tri, d, g, n),
+                                   "trilinears+bilinear": pc.generated_dim(tri + bil, d, g, n)}
+           for d in ((1, 1, 1), (2, 2, 2))}
     return {"trilinears": len(tri), **out}
 
 
@@ -282,15 +276,14 @@ def _c24_top(arr: str) -> dict:
     inst, _, _ = ct.instance_of(t)
     g, n = inst.groups, inst.variety.nvars
     d = (1,) * len(g)
-    index = {e: j for j, e in enumerate(pc.monomials(g, d, n))}
 
     def dim(fs):
-        return pc.span_rank(pc.generated_vectors(fs, [pc.poly_multidegree(f, g) for f in fs], d, g, index, n))
+        return pc.generated_dim(fs, d, g, n)
     classical = inst.classical[2]
     bil = [f for f in classical if sum(1 for x in pc.poly_multidegree(f, g) if x) == 2]
     known = dim(classical)
     piece = pc.interpolate(inst.variety, d, random.Random(ct.seed_of(t.label, arr, 2, t.seed, "top")), known)
-    return {"monomials": len(index), "dim_ideal": piece.dim_ideal, "certified": known == piece.dim_ideal,
+    return {"monomials": len(piece.monomials), "dim_ideal": piece.dim_ideal, "certified": known == piece.dim_ideal,
             "epipolar": dim(bil), "epipolar + (49)": dim(bil + inst.minors), "(49) minors": len(inst.minors),
             "epipolar + triangulated coplanarity": known, "samples": piece.samples}
 

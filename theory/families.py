@@ -170,7 +170,7 @@ def build(family: str, m: int, cams: dict[int, Camera], plane=None, pattern: str
             groups.append(group)
 
     ctx = flint.fmpz_mpoly_ctx.get(tuple(str(p) for p in params), "lex")
-    variety = Variety([ctx.from_dict(_int_dict(sp.Poly(images[s], *params).as_dict())) for s in symbols], groups)
+    variety = Variety([ctx.from_dict(_ints(sp.Poly(images[s], *params).as_dict())) for s in symbols], groups)
     R, *_ = ring([s.name for s in symbols], sp.ZZ)
     matrix, rank_bound = _matrix(family, pattern, feats, vecs, cams, plane, m)
     minor_polys = [dict(mn.poly.items()) for mn in minors(matrix, rank_bound + 1, m, (R, None))]
@@ -186,10 +186,6 @@ def _four_coplanar(params) -> list[sp.Matrix]:
     X2, X3 = sp.Matrix(params[3:6] + [1]), sp.Matrix(params[6:9] + [1])
     s, t = params[9], params[10]
     return [X1, X2, X3, X1 + s * (X2 - X1) + t * (X3 - X1)]
-
-
-def _int_dict(d) -> dict:
-    return {tuple(e): int(c) for e, c in d.items() if c}
 
 
 def _ints(f) -> Poly:
