@@ -5,39 +5,40 @@
 # of its multiple-view matrix computed beside it. Camera centres `o_i = -R_i^T T_i` are black, `o_1` is the origin.
 
 # %%
-import matplotlib
 import matplotlib.pyplot as plt
+import sympy as sp
 from numeric import configurations as cf
-from theory.matrices import M_l, M_p
+from numeric import pictures as pic
+from theory.matrices import M_l, M_p, pattern_matrix
+from theory.patterns import Pattern
 from theory.ranks import exact_rank
 
-def affine(v):
-    return [float(v[k] / v[3]) for k in range(3)]
-
-def draw(ax, sc, title, point=True, line=False):
-    centres = [[0.0, 0.0, 0.0]] + [[float(c) for c in cf.centre(cam)] for cam in sc.cams.values()]
-    ax.scatter(*zip(*centres), color="black")
-    for k, c in enumerate(centres, start=1):
-        ax.text(*c, f" o{k}")
-    if point:
-        ax.scatter(*affine(sc.X), color="red", s=40)
-    if line:
-        X, V = affine(sc.X), affine(sc.V)
-        ax.plot(*zip(X, V), color="blue")
-    ax.set_title(title, fontsize=9)
-
-fig = plt.figure(figsize=(12, 4))
+fig = plt.figure(figsize=(13, 4.5))
 sc1 = cf.point_on_baseline(2, 5, view=2)
 r1 = exact_rank(M_p(cf.images_of(sc1), sc1.cams))
-draw(fig.add_subplot(131, projection="3d"), sc1, f"point on the baseline o1 o2: rank M_p = {r1}")
+ax = fig.add_subplot(131, projection="3d")
+pic.plot_centres(ax, sc1, baselines=[(1, 2)], cover=[pic.finite(sc1.X)])
+pic.plot_point(ax, sc1.X)
+pic.equal_axes(ax)
+ax.set_title(f"point on the baseline o1 o2: rank M_p = {r1}", fontsize=9)
 sc2 = cf.collinear_centres(3, 6)
 r2 = exact_rank(M_p(cf.images_of(sc2), sc2.cams))
-draw(fig.add_subplot(132, projection="3d"), sc2, f"collinear centres, point on their line: rank M_p = {r2}")
+ax = fig.add_subplot(132, projection="3d")
+pic.plot_centres(ax, sc2, baselines=[(1, 2)], cover=[pic.finite(sc2.X)])
+pic.plot_point(ax, sc2.X)
+pic.equal_axes(ax)
+ax.set_title(f"collinear centres, point on their line: rank M_p = {r2}", fontsize=9)
 sc3 = cf.coplanar_centres_line(3, 7)
 r3 = exact_rank(M_l(cf.lines_of(sc3), sc3.cams))
-draw(fig.add_subplot(133, projection="3d"), sc3, f"line coplanar with the centres: rank M_l = {r3}", point=False,
-     line=True)
+ax = fig.add_subplot(133, projection="3d")
+cs = pic.centres(sc3)
+pic.plot_plane(ax, cs[0], cs[1], cs[2], cover=cs + [pic.finite(sc3.X), pic.finite(sc3.V)], label="plane of the centres")
+pic.plot_centres(ax, sc3)
+pic.plot_line(ax, sc3.X, sc3.V)
+pic.look_at_plane(ax, cs[1], cs[2], 40)
+ax.set_title(f"line coplanar with the centres: rank M_l = {r3}", fontsize=9)
 plt.tight_layout()
+plt.show()
 print("ranks:", r1, r2, r3)
 assert (r1, r2, r3) == (0, 0, 0)
 
@@ -50,18 +51,77 @@ print("point off the line of collinear centres: rank M_p =", exact_rank(M_p(cf.i
 assert exact_rank(M_p(cf.images_of(off), off.cams)) == 1
 
 # %% [markdown]
-# The ledger's counterexamples, checked live with `mvrank check`'s analysis (`numeric.user_check`) on the scene
-# files the ledger wrote: C09 (trilinears vanish, the bilinear does not: rank 2), C30 (three different 3-D lines
-# through `p` give rank 1 with `D_1 = x_1`), C32 (the stated conditions of Sec. 5.2 leave rank 2).
+# Figs. 8 and 10, built to the paper's description (`numeric.configurations.fig8_scene`, `fig10_scene`, seed 3, the
+# first exact seed of C31 and C33). Fig. 8, matrix (55), views `p l l l p p`: every centre on a plane `P0` through
+# `o_1`, `o_5` and `o_6` on the line `o_1 p`, `p` and `L` on `P0`: rank 0. Fig. 10, matrix (59), views `l p p p l`:
+# the point at infinity of a direction `d` on the plane `P0` of `o_1` and `l_1`, the centres `o_2, o_3, o_4` on one
+# line `ell` of `P0` parallel to `d` (the condition C33 adds), and `L = ell` seen from a generic `o_5`: rank 1.
+
+# %%
+fig = plt.figure(figsize=(12, 5.5))
+P8 = Pattern.parse("plllpp")
+sc8 = cf.fig8_scene(3)
+r8 = exact_rank(pattern_matrix(P8, sc8.features(P8), sc8.cams))
+ax = fig.add_subplot(121, projection="3d")
+cs = pic.centres(sc8)
+pic.plot_plane(ax, cs[0], cs[1], cs[2], cover=cs + [pic.finite(sc8.X), pic.finite(sc8.V)], label="P0 (every centre)")
+pic.plot_centres(ax, sc8)
+pic.plot_point(ax, sc8.X)
+pic.plot_line(ax, sc8.X, sc8.V)
+pic.plot_line(ax, sp.Matrix([0, 0, 0, 1]), sc8.X, cover=cs, label="o1 o5 o6 p", colour="grey")
+pic.equal_axes(ax)
+pic.look_at_plane(ax, cs[1], cs[2], 35)
+ax.set_title(f"Fig. 8, (55) p l l l p p: rank M = {r8}", fontsize=9)
+
+P10 = Pattern.parse("lpppl")
+sc10, l1 = cf.fig10_scene(3)
+feats10 = {1: l1, 5: sc10.coimage(5), **{i: sc10.image(i) for i in (2, 3, 4)}}
+r10 = exact_rank(pattern_matrix(P10, feats10, sc10.cams))
+ax = fig.add_subplot(122, projection="3d")
+cs = pic.centres(sc10)
+pic.plot_plane(ax, cs[0], cs[1], sc10.X[:3], cover=cs[:4], label="P0 (o1 and l1)")
+pic.plot_centres(ax, sc10)
+pic.plot_line(ax, sc10.V, sc10.X, cover=cs, label="L = ell")
+pic.plot_point(ax, sc10.X, anchor=cs[0], length=20)
+pic.equal_axes(ax)
+pic.look_at_plane(ax, cs[1], sc10.X[:3], 35)
+ax.set_title(f"Fig. 10, (59) l p p p l: rank M = {r10}", fontsize=9)
+plt.tight_layout()
+plt.show()
+
+lifted = cf.fig8_scene(3, sp.Rational(1, 10))
+r8_lifted = exact_rank(pattern_matrix(P8, lifted.features(P8), lifted.cams))
+print(f"Fig. 8: rank {r8}; with p lifted off P0 by 1/10 of its normal: rank {r8_lifted}")
+print(f"Fig. 10: rank {r10}")
+assert (r8, r8_lifted, r10) == (0, 1, 1)
+
+# %% [markdown]
+# The ledger's counterexamples, drawn from the scene files the ledger wrote (`docs/ledger/scenes/`) and checked live
+# with `mvrank check`'s analysis (`numeric.user_check`). Each picture shows what the images say in 3-D: a ray from
+# `o_i` for a point, the plane through `o_i` for a line. C09: `p` on the baseline `o_1 o_3` (the rays of `x_1` and
+# `x_3` run along it) and an unrelated `x_2`: every trilinear vanishes, the bilinear does not, rank 2. C30: the
+# planes of `l_2, l_3, l_4` meet the ray of `x_1` in one point (the cross), yet they are three different 3-D lines
+# through it: rank 1 with `D_1 = x_1`. C32 (and C33, which uses it): the rays of `x_2`, `x_3` are parallel and lie
+# on the plane of `l_1`, and the centres are on that plane, as Sec. 5.2 asks, and yet rank `M_lp` is 2: the centres
+# must also lie on one line parallel to the rays (the condition C32's sharper statement adds).
 
 # %%
 import json
 from numeric.user_check import analyse, parse_scene
 
 ledger = {c["id"]: c for c in json.load(open("docs/ledger/ledger.json"))["claims"]}
+fig = plt.figure(figsize=(13, 4.5))
 for cid in ("C09", "C30", "C32", "C33"):
     text = open(f"docs/ledger/scenes/{cid}.json").read()
-    res = analyse(parse_scene(text, cid))
+    scene = parse_scene(text, cid)
+    res = analyse(scene)
+    if cid != "C33":
+        ax = fig.add_subplot(1, 3, ("C09", "C30", "C32").index(cid) + 1, projection="3d")
+        pic.plot_measurements(ax, scene.cams, scene.points, scene.lines, reach=25)
+        pic.equal_axes(ax)
+        if cid == "C32":
+            pic.look_along_normal(ax, scene.lines[1][0], 40)
+        ax.set_title(f"{cid} ({ledger[cid]['verdict']}): rank {res['rank']}", fontsize=9)
     print(f"{cid} ({ledger[cid]['verdict']}): rank {res['rank']}, exact {res['exact_rank_of_input']}, "
           f"consistent: {res['consistent']} -- {json.loads(text)['comment'][:110]}")
     assert res["rank"] == res["exact_rank_of_input"] == ledger[cid]["scene"]["rank"]
