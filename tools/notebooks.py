@@ -5,7 +5,8 @@
     python tools/notebooks.py --check    # execute and compare with what is committed (exit 1 if anything differs)
 
 The sources are plain Python so that a diff is reviewable; the ``.ipynb`` files carry the outputs a reader sees
-on a fresh checkout. Text outputs are compared without execution counts, timings or image data.
+on a fresh checkout. Text outputs are compared without execution counts, timings or image data, and decimals up to one unit in
+the last printed place (:func:`same_text`).
 """
 from __future__ import annotations
 
@@ -58,21 +59,64 @@ def execute(nb):
 
 
 def text_outputs(nb) -> list:
-    """Per code cell, its text outputs (stream text, text/plain results, errors), for comparison."""
+    """Per code cell, its text outputs (stream text, text/plain results, errors), for comparison. Consecutive
+    pieces of one stream are joined: where the kernel cuts a stream depends on timing, not on the code."""
     out = []
     for c in nb.cells:
         if c.cell_type != "code":
             continue
-        texts = []
+        texts, last = [], None
         for o in c.get("outputs", []):
             if o.output_type == "stream":
-                texts.append(o.text)
-            elif o.output_type in ("execute_result", "display_data"):
+                if last == o.name:
+                    texts[-1] += o.text
+                else:
+                    texts.append(o.text)
+                last = o.name
+                continue
+            last = None
+            if o.output_type in ("execute_result", "display_data"):
                 texts.append(o.get("data", {}).get("text/plain", "") if "image/png" not in o.get("data", {}) else "<image>")
             elif o.output_type == "error":
                 texts.append(f"{o.ename}: {o.evalue}")
         out.append(texts)
     return out
+
+
+_NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+
+
+def _last_place(token: str) -> float:
+    """One unit in the last printed place of a decimal token (``0.25`` -> 0.01, ``1.5e-3`` -> 1e-4)."""
+    mant, _, exp = token.lower().lstrip("+-").partition("e")
+    decimals = len(mant.partition(".")[2])
+    return 10.0 ** (int(exp or 0) - decimals)
+
+
+def same_text(a: str, b: str) -> bool:
+    """Equal, except that a number printed with a decimal point or an exponent may differ by one unit in its last
+    printed place: a float printed to a few digits may round the other way under another numpy or BLAS. Integers
+    (ranks, dimensions, counts) and every other character must agree exactly."""
+    if a == b:
+        return True
+    ta, tb = _NUMBER.split(a), _NUMBER.split(b)
+    na, nb = _NUMBER.findall(a), _NUMBER.findall(b)
+    if ta != tb or len(na) != len(nb):
+        return False
+    for x, y in zip(na, nb):
+        if x == y:
+            continue
+        if not any(ch in x + y for ch in ".eE"):
+            return False
+        if abs(float(x) - float(y)) > 1.0001 * max(_last_place(x), _last_place(y)):
+            return False
+    return True
+
+
+def same_outputs(committed: list, fresh: list) -> bool:
+    """:func:`text_outputs` of two runs agree cell by cell, output by output, up to :func:`same_text`."""
+    return len(committed) == len(fresh) and all(
+        len(c) == len(f) and all(same_text(x, y) for x, y in zip(c, f)) for c, f in zip(committed, fresh))
 
 
 # The README's tour: each excerpt is the head of a real command's output, between <!-- tour:NAME --> markers.
@@ -132,7 +176,7 @@ def main(argv=None) -> int:
         target = OUT / f"{src.stem}.ipynb"
         nb = execute(build(src))
         if args.check:
-            same = target.exists() and text_outputs(nbformat.read(target, as_version=4)) == text_outputs(nb)
+            same = target.exists() and same_outputs(text_outputs(nbformat.read(target, as_version=4)), text_outputs(nb))
             print(f"{src.stem}: {'current' if same else 'DIFFERS'}")
             bad += not same
         else:
@@ -142,7 +186,7 @@ def main(argv=None) -> int:
         readme = ROOT / "README.md"
         fresh = readme_with_tour(readme.read_text())
         if args.check:
-            same = fresh == readme.read_text()
+            same = same_text(readme.read_text(), fresh)
             print(f"README tour: {'current' if same else 'DIFFERS'}")
             bad += not same
         else:
