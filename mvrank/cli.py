@@ -301,8 +301,6 @@ def _simulate_level(job):
 
 
 def cmd_simulate(args) -> int:
-    import numpy as np
-
     from numeric import cubes, simulation
     from .output import manifest, strict_json, write_atomically
     lo, hi = L.SIM_LEVELS_PX
@@ -337,23 +335,8 @@ def cmd_simulate(args) -> int:
     config = cubes.SceneConfig(**cfg)
     doc = {"config": simulation.run_config(levels, args.trials, args.seed, config),
            "summary": {px: simulation.summarise(v) for px, v in per_level.items()}, "trials": per_level}
-    rows, lines = [], []
-    for px, summ in doc["summary"].items():
-        for method, row in summ.items():
-            for k in (2, 3, 4):
-                if f"rotation 1-{k}" not in row:
-                    continue
-                rows.append({"method": method, "point_noise_px": float(px),
-                             "line_noise_deg": float(px) * args.line_noise / 5, "motion": f"1-{k}",
-                             "rotation_deg": row[f"rotation 1-{k}"], "translation_deg": row[f"translation 1-{k}"],
-                             "structure_pct": row["structure %"], "converged_share": row.get("converged share")})
-        for method, vals in per_level[px].items():
-            if method.startswith("_"):
-                continue
-            for t in range(args.trials):
-                lines.append(strict_json({"point_noise_px": float(px), "method": method, "trial": t,
-                                          **{k: (v[t].item() if isinstance(v[t], np.generic) else v[t])
-                                             for k, v in vals.items()}}))
+    rows = simulation.result_rows(doc["summary"], args.line_noise)
+    lines = [strict_json(rec) for rec in simulation.trial_records(per_level)]
     paired = simulation.paired(doc)
     md = ["# Section 7 experiment", "", f"`mvrank simulate --trials {args.trials} --levels {args.levels} --seed "
           f"{args.seed}`: medians (quartiles) of the errors on the four-cube scene; every trial is counted.", "",
@@ -381,16 +364,21 @@ def cmd_simulate(args) -> int:
             ratio = [row[k]["rms"] / bounds[px][k] for k in ("rotation 1-2", "translation 1-2", "structure %")]
             md.append(f"| {float(px):g} | {method} | " + " | ".join(f"{v:.3g}" for v in ratio) + " |")
     timing = {px: per_level[px].get("_timing", {}) for px in per_level}
+    trials_text = "\n".join(lines) + "\n"
+    trials_file = out / ("trials.jsonl.gz" if args.gzip_trials else "trials.jsonl")
+    if args.gzip_trials:
+        import gzip
+        trials_text = gzip.compress(trials_text.encode(), compresslevel=9, mtime=0)
     write_atomically({out / "timing.json": strict_json({"note": "wall seconds per level and method (batched methods: "
                                                         "the whole batch of trials; bundle adjustment also per "
                                                         "trial); the only output that differs between runs",
                                                         "levels": timing}, indent=1) + "\n",
                       out / "results.json": strict_json(results, indent=1) + "\n",
-                      out / "trials.jsonl": "\n".join(lines) + "\n", out / "simulation.md": "\n".join(md) + "\n",
+                      trials_file: trials_text, out / "simulation.md": "\n".join(md) + "\n",
                       out / "mvrank-run.json": manifest(command, True)})
     from numeric.plots import plot_experiment
     plots = plot_experiment(results, out)
-    _progress(f"wrote {out / 'results.json'}, {out / 'trials.jsonl'}, {out / 'simulation.md'}, "
+    _progress(f"wrote {out / 'results.json'}, {trials_file}, {out / 'simulation.md'}, "
               f"{', '.join(p.name for p in plots)} in {time.perf_counter() - t0:.1f} s")
     return 0
 
@@ -460,6 +448,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "run: the paired comparison needs them) (default: all four)")
     sm.add_argument("--jobs", type=jobs, default=2, help=f"worker processes over the levels, {L.JOBS[0]}..{L.JOBS[1]} "
                     "(default: 2)")
+    sm.add_argument("--gzip-trials", action="store_true", help="write the per-trial records as trials.jsonl.gz "
+                    "(gzip without a timestamp, so the file is reproducible byte for byte) instead of trials.jsonl")
     sm.add_argument("--out", default="mvrank-out/simulation", help="output directory (default: mvrank-out/simulation)")
     sm.set_defaults(func=cmd_simulate)
 

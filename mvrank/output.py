@@ -51,16 +51,20 @@ def check_out_dir(path: Path) -> None:
         raise OutputError(f"--out {path}: cannot write in {probe} ({e.strerror or e.__class__.__name__})") from None
 
 
-def write_atomically(files: dict[Path, str]) -> None:
-    """Write every ``path -> text`` to a temporary file beside it, then rename them into place."""
+def write_atomically(files: dict[Path, str | bytes]) -> None:
+    """Write every ``path -> text`` (or bytes) to a temporary file beside it, then rename them into place."""
     staged = []
     try:
         for path, text in files.items():
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
             staged.append((tmp, path))
-            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-                fh.write(text)
+            if isinstance(text, bytes):
+                with os.fdopen(fd, "wb") as fh:
+                    fh.write(text)
+            else:
+                with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+                    fh.write(text)
             os.chmod(tmp, 0o666 & ~_umask())
         for tmp, path in staged:
             os.replace(tmp, path)

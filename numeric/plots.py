@@ -9,13 +9,30 @@ from pathlib import Path
 
 
 def plot_experiment(results: dict, out: Path) -> list[Path]:
+    """Write :func:`experiment_figures` of ``results`` (a ``results.json`` of ``mvrank simulate``) to ``out`` as
+    ``fig14`` and ``fig15``, PNG and SVG; returns the paths."""
     import matplotlib
     matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    written = []
+    for name, fig in experiment_figures(results).items():
+        for ext in ("png", "svg"):
+            p = Path(out) / f"{name}.{ext}"
+            with matplotlib.rc_context({"svg.hashsalt": "mvrank"}):  # SVG ids from a fixed salt, not a random one
+                fig.savefig(p, dpi=110, metadata={"Date": None} if ext == "svg" else {"Software": None})
+            written.append(p)
+        plt.close(fig)
+    return written
+
+
+def experiment_figures(results: dict) -> dict:
+    """``{"fig14": Figure, "fig15": Figure}`` drawn from the rows and bounds of ``results``, on whatever backend
+    matplotlib has (a notebook shows them inline)."""
     import matplotlib.pyplot as plt
     rows = results["rows"]
     methods = list(dict.fromkeys(r["method"] for r in rows))
     crb = results.get("cramer_rao_rms", {})
-    written = []
+    figures = {}
     colours = {m: f"C{k}" for k, m in enumerate(methods)}
 
     def series(method, motion, key):
@@ -50,9 +67,5 @@ def plot_experiment(results: dict, out: Path) -> list[Path]:
             ax.grid(alpha=0.3)
         axes[0][0].legend(fontsize=7)
         fig.tight_layout()
-        for ext in ("png", "svg"):
-            p = Path(out) / f"{name}.{ext}"
-            fig.savefig(p, dpi=110, metadata={"Date": None} if ext == "svg" else {"Software": None})
-            written.append(p)
-        plt.close(fig)
-    return written
+        figures[name] = fig
+    return figures

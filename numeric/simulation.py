@@ -166,6 +166,47 @@ def run(levels=LEVELS_PX, trials: int = 50, seed: int = 7, config: cubes.SceneCo
     return {"config": run_config(levels, trials, seed, config), "summary": summary, "trials": per_level}
 
 
+def result_rows(summary: dict, line_noise_at_5px: float) -> list[dict]:
+    """The ``rows`` of ``results.json``: per level, method and motion ``1-k``, the statistics of the rotation,
+    translation and structure errors and the converged share."""
+    rows = []
+    for px, summ in summary.items():
+        for method, row in summ.items():
+            for k in (2, 3, 4):
+                if f"rotation 1-{k}" not in row:
+                    continue
+                rows.append({"method": method, "point_noise_px": float(px),
+                             "line_noise_deg": float(px) * line_noise_at_5px / 5, "motion": f"1-{k}",
+                             "rotation_deg": row[f"rotation 1-{k}"], "translation_deg": row[f"translation 1-{k}"],
+                             "structure_pct": row["structure %"], "converged_share": row.get("converged share")})
+    return rows
+
+
+def trial_records(per_level: dict) -> list[dict]:
+    """One record per level, method and trial (the lines of ``trials.jsonl``)."""
+    out = []
+    for px, level in per_level.items():
+        for method, vals in level.items():
+            if method.startswith("_"):
+                continue
+            n = len(next(iter(vals.values())))
+            for t in range(n):
+                out.append({"point_noise_px": float(px), "method": method, "trial": t,
+                            **{k: (v[t].item() if isinstance(v[t], np.generic) else v[t]) for k, v in vals.items()}})
+    return out
+
+
+def per_level_of(records) -> dict:
+    """The inverse of :func:`trial_records`: ``{str(px): {method: {measure or flag: array over trials}}}``."""
+    out: dict = {}
+    for rec in records:
+        level = out.setdefault(str(rec["point_noise_px"]), {}).setdefault(rec["method"], {})
+        for k, v in rec.items():
+            if k not in ("point_noise_px", "method", "trial"):
+                level.setdefault(k, []).append(v)
+    return {px: {m: {k: np.array(v) for k, v in vals.items()} for m, vals in level.items()} for px, level in out.items()}
+
+
 def run_config(levels, trials: int, seed: int, config: cubes.SceneConfig) -> dict:
     """What a run was: recorded in every results file."""
     return {"seed": seed, "trials": trials, "levels_px": list(levels), "eps": EPS, "max_iter": MAX_ITER,

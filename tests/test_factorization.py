@@ -43,8 +43,15 @@ def test_simulation_is_exact_without_noise_and_reproducible(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     for d in (a, b):
         assert main(["simulate", "--trials", "2", "--levels", "2", "--seed", "5", "--out", str(d)]) == 0
-    for f in ("results.json", "trials.jsonl", "simulation.md"):
-        assert (a / f).read_bytes() == (b / f).read_bytes()
+    for f in ("results.json", "trials.jsonl", "simulation.md", "fig14.png", "fig14.svg", "fig15.svg"):
+        assert (a / f).read_bytes() == (b / f).read_bytes(), f
+    import gzip
+    c, d = tmp_path / "c", tmp_path / "d"
+    for e in (c, d):
+        assert main(["simulate", "--trials", "2", "--levels", "2", "--seed", "5", "--gzip-trials", "--out", str(e)]) == 0
+    assert (c / "trials.jsonl.gz").read_bytes() == (d / "trials.jsonl.gz").read_bytes()
+    assert gzip.decompress((c / "trials.jsonl.gz").read_bytes()) == (a / "trials.jsonl").read_bytes()
+    assert not (c / "trials.jsonl").exists()
     assert main(["simulate", "--levels", "x"]) == 2
 
 
