@@ -1,0 +1,69 @@
+"""The committed run of the Section 7 experiment (``docs/experiment/``, the paper's 1000 trials at 0..5 px, all four
+methods; notebook 8 plots it) is this code's output. Regenerate it with
+
+    mvrank simulate --trials 1000 --gzip-trials --out docs/experiment --force
+
+(about 5 minutes on 2 cores). Rerunning all 24000 trials is too slow for the default test run; instead the first
+trials of a level are recomputed (each trial's noise depends only on the seed, the level and the trial number,
+so a short run reproduces the long run's first trials), and every summary, plot input and paired comparison in
+``results.json`` is recomputed from the committed trials."""
+import gzip
+import json
+from pathlib import Path
+
+import pytest
+
+from numeric import cubes, simulation
+
+EXP = Path(__file__).resolve().parents[1] / "docs" / "experiment"
+
+
+@pytest.fixture(scope="module")
+def committed():
+    results = json.loads((EXP / "results.json").read_text())
+    with gzip.open(EXP / "trials.jsonl.gz", "rt") as fh:
+        records = [json.loads(line) for line in fh]
+    return results, records
+
+
+def test_the_committed_run_is_the_papers_experiment(committed):
+    results, records = committed
+    cfg = results["config"]
+    assert cfg["trials"] == 1000 and cfg["levels_px"] == [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
+    assert cfg["methods"] == list(simulation.ALL_METHODS)
+    assert cfg["scene"] == cubes.SceneConfig().as_dict()
+    assert len(records) == 1000 * 6 * 4
+    manifest = json.loads((EXP / "mvrank-run.json").read_text())
+    assert manifest["complete"] and manifest["command"].startswith("mvrank simulate --trials 1000 ")
+
+
+def test_committed_trials_are_what_the_code_computes_now(committed, tmp_path):
+    """The first three trials at 1 px, every method, rerun by the command itself (one BLAS thread per process, as
+    ``mvrank`` sets): bundle adjustment can end in another local minimum when the last bits of its start change (at
+    3 px, trial 0 ends at 0.459 deg with one BLAS thread and at 0.912 deg with several), so the comparison is made
+    where the problem is well conditioned, at a tolerance far above rounding."""
+    import subprocess
+    import sys
+    results, records = committed
+    subprocess.run([sys.executable, "-m", "mvrank.cli", "simulate", "--trials", "3", "--levels", "1",
+                    "--seed", str(results["config"]["seed"]), "--out", str(tmp_path)], check=True, capture_output=True)
+    fresh = {(r["method"], r["trial"]): r for r in map(json.loads, (tmp_path / "trials.jsonl").read_text().splitlines())}
+    old = [r for r in records if r["point_noise_px"] == 1.0 and r["trial"] < 3]
+    assert len(old) == len(fresh) == 3 * 4
+    for rec in old:
+        now = fresh[rec["method"], rec["trial"]]
+        assert now.keys() == rec.keys()
+        for key, value in rec.items():
+            if isinstance(value, float):
+                assert now[key] == pytest.approx(value, rel=1e-7, abs=1e-9), (rec["method"], rec["trial"], key)
+            else:
+                assert now[key] == value, (rec["method"], rec["trial"], key)
+
+
+def test_results_are_recomputed_from_the_committed_trials(committed):
+    results, records = committed
+    per_level = simulation.per_level_of(records)
+    summary = {px: simulation.summarise(v) for px, v in per_level.items()}
+    line_noise = results["config"]["scene"]["line_noise_deg_at_5px"]
+    assert simulation.result_rows(summary, line_noise) == results["rows"]
+    assert simulation.paired({"trials": per_level, "config": results["config"]}) == results["paired_points_minus_mixed"]
