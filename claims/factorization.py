@@ -263,7 +263,8 @@ claim("C38", "sec7-mixed-better", "Sec. 7", "under the noise of Section 7, mixed
       "{paired_test[cells]} cells (rotation {paired_test[better rotation]}, translation {paired_test[better translation]}, "
       "structure {paired_test[better structure]}) and below 0 in {paired_test[worse]}. This is for the scene and noise "
       "model recorded in the results (axis-aligned cubes, each edge one image line, 1 degree of line noise at 5 px); "
-      "bundle adjustment, the practitioner's reference, is not yet part of the comparison. Algorithm 1 "
+      "bundle adjustment, the practitioner's reference, is compared with both by mvrank simulate (docs/experiment/, "
+      "notebook 8), not by this check. Algorithm 1 "
       "converged (|alpha_s - alpha_s+1| <= 1e-8 within 100 iterations) in {paired_test[converged share at 5 px]} of the "
       "trials at 5 px (points / mixed); all trials are counted",
       sharper="mixed features are never significantly worse than points only, and significantly better in at least "
