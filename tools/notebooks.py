@@ -2,6 +2,7 @@
 ``# %% [markdown]`` cells) becomes ``notebooks/NN_name.ipynb``, executed from a clean kernel with its outputs kept.
 
     python tools/notebooks.py            # rebuild and execute every notebook, refresh the README's tour excerpts
+                                         # and its copy of the ledger's summary table
     python tools/notebooks.py --check    # execute and compare with what is committed (exit 1 if anything differs)
 
 The sources are plain Python so that a diff is reviewable; the ``.ipynb`` files carry the outputs a reader sees
@@ -48,6 +49,8 @@ def build(src: Path):
     nb = nbformat.v4.new_notebook()
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     nb.cells = cells_of(src.read_text())
+    for k, cell in enumerate(nb.cells):
+        cell.id = f"{src.stem[:2]}-{k:03d}"  # fixed ids (nbformat draws random ones): a rebuild changes no byte
     return nb
 
 
@@ -55,7 +58,20 @@ def execute(nb):
     NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(ROOT)}}).execute()
     for c in nb.cells:
         c.metadata.pop("execution", None)
+        if c.cell_type == "code":
+            c.outputs = _coalesced(c.outputs)
     return nb
+
+
+def _coalesced(outputs) -> list:
+    """Consecutive pieces of one stream as one output: where the kernel cuts a stream is timing, not code."""
+    out = []
+    for o in outputs:
+        if out and o.output_type == "stream" and out[-1].output_type == "stream" and out[-1].name == o.name:
+            out[-1].text += o.text
+        else:
+            out.append(o)
+    return out
 
 
 def text_outputs(nb) -> list:
@@ -124,11 +140,14 @@ TOUR = {
     "tables": (["tables", "--patterns", "ppp", "lpp", "--format", "md", "--out", "-"], 14),
     "check": (["check", "examples/mismatch.json"], 12),
     "ideals": (["ideals", "--family", "lines", "--views", "4", "--cameras", "collinear", "--format", "md", "--out", "-"], 22),
+    "verify": (["verify", "C30", "--out", "{tmp}"], None),
     "simulate": (["simulate", "--trials", "5", "--levels", "2", "--methods", "eight-point,points,mixed", "--out",
                   "{tmp}"], None),
     "precision": (["precision", "--max-k", "16", "--out", "{tmp}"], None),
 }
-TOUR_FILES = {"simulate": ("simulation.md", 12), "precision": ("precision.md", 10)}
+# name -> (file the command writes, lines shown, the line the excerpt starts at)
+TOUR_FILES = {"verify": ("ledger.md", 13, "## C30"), "simulate": ("simulation.md", 12, None),
+              "precision": ("precision.md", 10, None)}
 
 
 def tour_excerpt(name: str) -> str:
@@ -141,8 +160,10 @@ def tour_excerpt(name: str) -> str:
         res = subprocess.run([sys.executable, "-m", "mvrank.cli", *argv], cwd=ROOT, capture_output=True, text=True,
                              timeout=600)
         if name in TOUR_FILES:
-            fname, lines = TOUR_FILES[name]
+            fname, lines, start = TOUR_FILES[name]
             text = (Path(tmp) / fname).read_text()
+            if start:
+                text = text[text.index(start):]
         else:
             text = res.stdout
     head = text.splitlines()[:lines]
@@ -158,6 +179,65 @@ def readme_with_tour(text: str) -> str:
         excerpt = tour_excerpt(name)
         text = pattern.sub(lambda m: m.group(1) + "\n" + excerpt + "\n" + m.group(2), text)
     return text
+
+
+def ledger_summary() -> str:
+    """The verdict counts and the summary table of the committed ledger (``docs/ledger/ledger.md``, itself kept
+    current by the claims' tests), verbatim but for its links, which point into the ledger."""
+    text = (ROOT / "docs" / "ledger" / "ledger.md").read_text()
+    head = text[text.index("Verdicts:"):text.index("\n## ")]
+    return head.strip("\n").replace("](#", "](docs/ledger/ledger.md#") + "\n"
+
+
+def experiment_summary(levels=(1.0, 3.0, 5.0)) -> str:
+    """Motion 1-2 of the committed Section 7 run (``docs/experiment/results.json``, kept current by
+    ``tests/test_experiment.py``) at a few levels: medians (quartiles), converged share, RMS over the Cramer-Rao
+    bound, over all trials and over the converged ones (from ``trials.jsonl.gz``)."""
+    import gzip
+    import json
+    res = json.loads((ROOT / "docs" / "experiment" / "results.json").read_text())
+    crb = res["cramer_rao_rms"]
+    with gzip.open(ROOT / "docs" / "experiment" / "trials.jsonl.gz", "rt") as fh:
+        trials = [json.loads(line) for line in fh]
+
+    def converged_ratio(method, px):
+        sel = [t for t in trials if t["method"] == method and t["point_noise_px"] == px and t.get("converged")]
+        if not sel:
+            return "-"
+        rms = [(sum(t[k] ** 2 for t in sel) / len(sel)) ** 0.5 / crb[str(px)][k] for k in ("rotation 1-2", "translation 1-2")]
+        return f"{rms[0]:.3g}, {rms[1]:.3g}"
+
+    def q(d):
+        return f"{d['median']:.3g} ({d['p25']:.3g}-{d['p75']:.3g})"
+    out = [f"`{json.loads((ROOT / 'docs' / 'experiment' / 'mvrank-run.json').read_text())['command']}`, motion 1-2, "
+           "all trials counted:", "",
+           "| px | method | rotation (deg) | translation (deg) | structure (%) | converged | RMS / Cramer-Rao "
+           "(rotation, translation) | the same over converged trials |", "|---|---|---|---|---|---|---|---|"]
+    for r in res["rows"]:
+        if r["motion"] != "1-2" or r["point_noise_px"] not in levels:
+            continue
+        b = crb[str(r["point_noise_px"])]
+        conv = "-" if r["converged_share"] is None else f"{r['converged_share']:.0%}"
+        out.append(f"| {r['point_noise_px']:g} | {r['method']} | {q(r['rotation_deg'])} | {q(r['translation_deg'])} | "
+                   f"{r['structure_pct']['median']:.3g} | {conv} | {r['rotation_deg']['rms'] / b['rotation 1-2']:.3g}, "
+                   f"{r['translation_deg']['rms'] / b['translation 1-2']:.3g} | "
+                   f"{converged_ratio(r['method'], r['point_noise_px'])} |")
+    return "\n".join(out) + "\n"
+
+
+def _block(text: str, name: str, body: str) -> str:
+    pattern = re.compile(rf"(<!-- {name} -->\n).*?(<!-- /{name} -->)", re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"README.md has no <!-- {name} --> block")
+    return pattern.sub(lambda m: m.group(1) + "\n" + body + "\n" + m.group(2), text)
+
+
+def refreshed_readme(text: str) -> str:
+    """The README with its tour excerpts rerun, and its ledger summary and experiment table copied from the
+    committed ledger and experiment."""
+    text = readme_with_tour(text)
+    text = _block(text, "ledger-summary", ledger_summary())
+    return _block(text, "experiment-summary", experiment_summary())
 
 
 def notebooks() -> list[Path]:
@@ -184,14 +264,14 @@ def main(argv=None) -> int:
             print(f"wrote {target.relative_to(ROOT)}")
     if not args.names:
         readme = ROOT / "README.md"
-        fresh = readme_with_tour(readme.read_text())
+        fresh = refreshed_readme(readme.read_text())
         if args.check:
             same = same_text(readme.read_text(), fresh)
             print(f"README tour: {'current' if same else 'DIFFERS'}")
             bad += not same
         else:
             readme.write_text(fresh)
-            print("refreshed the README's tour")
+            print("refreshed the README's tour and ledger summary")
     return 1 if bad else 0
 
 

@@ -41,18 +41,61 @@ for name, res in (("points only", algorithm1(p0, None)), ("mixed", algorithm1(p0
     assert rotation_error(res) < 1e-5
 
 # %% [markdown]
-# A reduced run of the experiment (10 trials at 0, 2 and 4 px, seed 7; the paper's 1000 trials and the comparison
-# with bundle adjustment: `mvrank simulate --trials 1000`). Median rotation error between views 1 and 2:
+# The experiment itself, from its results file: `docs/experiment/` is the committed run of
+# `mvrank simulate --trials 1000 --gzip-trials --out docs/experiment` (the paper's 1000 trials at 0..5 px, the
+# eight-point algorithm, Algorithm 1 with points only and with mixed features, and bundle adjustment started from
+# Algorithm 1; about 5 minutes on 2 cores). `tests/test_experiment.py` recomputes its first trials and every summary
+# from its trials, so the file is this code's output. Figs. 14 and 15 redrawn from it (medians with the
+# interquartile band; the Cramer-Rao bound of the noise model dashed):
 
 # %%
-run = simulation.run(levels=(0.0, 2.0, 4.0), trials=10, seed=7, methods=("eight-point", "points", "mixed"))
-for method in ("eight-point", "points", "mixed"):
-    meds = [run["summary"][str(px)][method]["rotation 1-2"]["median"] for px in (0.0, 2.0, 4.0)]
-    plt.figure(2)
-    plt.plot([0, 2, 4], meds, "o-", label=method)
-    print(f"{method:12s}", " ".join(f"{v:7.3f}" for v in meds))
-plt.figure(2); plt.xlabel("noise (pixels)"); plt.ylabel("median rotation error 1-2 (degrees)"); plt.legend()
+import gzip
+import json
+from numeric.plots import experiment_figures
+
+results = json.load(open("docs/experiment/results.json"))
+cfg = results["config"]
+print(f"{cfg['trials']} trials per level, levels {cfg['levels_px']} px, seed {cfg['seed']}, methods {cfg['methods']}")
+figures = experiment_figures(results)
 plt.show()
+
+# %% [markdown]
+# The medians behind the plots, rotation error between views 1 and 2 in degrees, and the share of trials in which each
+# method converged:
+
+# %%
+rows = {(r["method"], r["point_noise_px"]): r for r in results["rows"] if r["motion"] == "1-2"}
+levels = cfg["levels_px"]
+print("method             " + "".join(f"{px:>8g} px" for px in levels))
+for method in cfg["methods"]:
+    print(f"{method:18s} " + "".join(f"{rows[method, px]['rotation_deg']['median']:11.3f}" for px in levels))
+for method in ("points", "mixed", "bundle-adjustment"):
+    print(f"converged {method:18s}" + "".join(f"{rows[method, px]['converged_share']:8.0%}" for px in levels))
+assert all(rows[m, 0.0]["rotation_deg"]["median"] < 1e-5 for m in cfg["methods"])
+
+# %% [markdown]
+# Mixed against points, trial by trial on the same noisy data (the paired comparison in the results file: the median
+# of `e_points - e_mixed` with a bootstrap 95 % interval). The ledger decides C38 from its own run (another seed);
+# this run says the same where its interval excludes 0. Bundle adjustment is far better than either below 5 px, and at
+# 5 px it converges in only a minority of trials, started from an Algorithm 1 that has itself mostly not converged:
+
+# %%
+with gzip.open("docs/experiment/trials.jsonl.gz", "rt") as fh:
+    trials = [json.loads(line) for line in fh]
+paired = results["paired_points_minus_mixed"]
+verdicts = [v["verdict"] for k, v in paired.items()]
+print({v: verdicts.count(v) for v in sorted(set(verdicts))}, "of", len(verdicts), "cells (measure x level)")
+for px in levels[1:]:
+    cell = paired[f"rotation 1-2 at {px} px"]
+    print(f"rotation 1-2 at {px:g} px: median difference {cell['median difference']:.3f} deg, 95 % interval "
+          f"[{cell['ci95'][0]:.3f}, {cell['ci95'][1]:.3f}]: {cell['verdict']}")
+ba = [t for t in trials if t["method"] == "bundle-adjustment" and t["point_noise_px"] == 5.0]
+print(f"bundle adjustment at 5 px: {sum(t['converged'] for t in ba)} of {len(ba)} trials converged")
+assert len(trials) == cfg["trials"] * len(levels) * len(cfg["methods"])
+assert "points better" not in verdicts
+assert all(rows["bundle-adjustment", px]["rotation_deg"]["median"] < rows["mixed", px]["rotation_deg"]["median"] / 3
+           for px in levels[1:-1])
+assert rows["bundle-adjustment", 5.0]["converged_share"] < 0.5
 
 # %%
 import json
