@@ -106,8 +106,12 @@ def plot_plane(ax, point, u, v, cover=(), colour: str = "tab:green", label: str 
 
 def equal_axes(ax) -> None:
     """One unit is one unit on every axis, so that angles and collinearity look as they are."""
-    ax.set_box_aspect(None)
-    ax.set_aspect("equal")
+    lims = [ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d()]
+    half = max(hi - lo for lo, hi in lims) / 2
+    for setter, (lo, hi) in zip((ax.set_xlim3d, ax.set_ylim3d, ax.set_zlim3d), lims):
+        mid = (lo + hi) / 2
+        setter(mid - half, mid + half)
+    ax.set_box_aspect((1, 1, 1))
 
 
 def look_at_plane(ax, u, v, tilt_deg: float = 50.0) -> None:

@@ -10,7 +10,35 @@
 import numpy as np
 import matplotlib.pyplot as plt
 from numeric import cubes, simulation
+from numeric import pictures as pic
 from numeric.factorization import algorithm1
+
+corners, edges = cubes.scene_corners()
+fig = plt.figure(figsize=(11, 4.5))
+ax = fig.add_subplot(121, projection="3d")
+for a, b in edges:
+    ax.plot(*zip(corners[a], corners[b]), color="tab:blue", lw=1)
+ax.scatter(*corners.T, color="tab:red", s=6)
+centres = [np.zeros(3)] + [-R.T @ T for R, T in cubes.cameras()]
+for k, c in enumerate(centres, start=1):
+    ax.scatter(*c, color="black", s=14)
+    ax.text(*c, f" o{k}", fontsize=8)
+pic.equal_axes(ax)
+ax.view_init(elev=25, azim=-60, vertical_axis="y")
+ax.set_title("the four cubes and the four centres (view 1's frame)", fontsize=9)
+ax2 = fig.add_subplot(122)
+x = corners / corners[:, 2:3]
+for a, b in edges:
+    ax2.plot(*zip(x[a, :2], x[b, :2]), color="tab:blue", lw=1)
+ax2.plot(*x[:, :2].T, ".", color="tab:red")
+ax2.set_aspect("equal"); ax2.invert_yaxis()
+ax2.set_title("view 1, noise-free (focal length 1)", fontsize=9)
+plt.show()
+print(f"{len(corners)} corners, {len(edges)} edges, depths {corners[:, 2].min():g} to {corners[:, 2].max():g}; "
+      f"centres at distance {', '.join(f'{np.linalg.norm(c):g}' for c in centres[1:])} from o1")
+assert len(corners) == 32 and len(edges) == 48 and (corners[:, 2] > 0).all()
+
+# %%
 
 rng = np.random.default_rng(2004)
 pts, lns = cubes.images(noise_px=2.0, noise_deg=0.4, rng=rng)
