@@ -295,9 +295,10 @@ def cmd_verify(args) -> int:
 
 def _simulate_level(job):
     from numeric import cubes, simulation
-    px, trials, seed, cfg, methods = job
+    px, trials, seed, cfg, methods, ba_max_iter = job
     config = cubes.SceneConfig(**cfg)
-    return simulation.run_level(px, trials, seed, config, methods), simulation.cramer_rao_level(px, config)
+    return (simulation.run_level(px, trials, seed, config, methods, ba_max_iter),
+            simulation.cramer_rao_level(px, config))
 
 
 def cmd_simulate(args) -> int:
@@ -322,7 +323,7 @@ def cmd_simulate(args) -> int:
     out = _out_dir(args, True)
     t0 = time.perf_counter()
     per_level, bounds = {}, {}
-    jobs = [(px, args.trials, args.seed, cfg, methods) for px in levels]
+    jobs = [(px, args.trials, args.seed, cfg, methods, args.ba_max_iter) for px in levels]
     _bar(0, len(jobs), "noise levels", t0)
     for (px, *_), (res, bound) in _run_pool(_simulate_level, jobs, min(args.jobs, len(jobs))):
         per_level[str(px)], bounds[str(px)] = res, bound
@@ -348,9 +349,10 @@ def cmd_simulate(args) -> int:
         md.append(f"| {r['point_noise_px']:g} | {r['method']} | {r['motion']} | {q(r['rotation_deg'])} | "
                   f"{q(r['translation_deg'])} | {q(r['structure_pct'])} | {conv} |")
     command = f"mvrank simulate --trials {args.trials} --levels {args.levels} --seed {args.seed}"
-    from numeric.bundle import BA_MAX_ITER
+    if args.ba_max_iter != L.BA_MAX_ITER:
+        command += f" --ba-max-iter {args.ba_max_iter}"
     doc["config"]["methods"] = list(methods)
-    doc["config"]["bundle_adjustment"] = {"max_iter": BA_MAX_ITER, "start": "Algorithm 1 with mixed features, depths "
+    doc["config"]["bundle_adjustment"] = {"max_iter": args.ba_max_iter, "start": "Algorithm 1 with mixed features, depths "
                                           "made positive", "converged": "relative cost decrease <= 1e-10 with 2 cost "
                                           "<= 2 (residuals - parameters) and every depth positive"}
     results = {"config": doc["config"], "rows": rows, "paired_points_minus_mixed": paired,
@@ -448,6 +450,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "run: the paired comparison needs them) (default: all four)")
     sm.add_argument("--jobs", type=jobs, default=2, help=f"worker processes over the levels, {L.JOBS[0]}..{L.JOBS[1]} "
                     "(default: 2)")
+    sm.add_argument("--ba-max-iter", type=_int_in("--ba-max-iter", *L.SIM_BA_MAX_ITER), default=L.BA_MAX_ITER,
+                    help=f"at most this many Levenberg-Marquardt iterations of bundle adjustment per trial (default "
+                         f"{L.BA_MAX_ITER}); a trial that reaches it counts as not converged")
     sm.add_argument("--gzip-trials", action="store_true", help="write the per-trial records as trials.jsonl.gz "
                     "(gzip without a timestamp, so the file is reproducible byte for byte) instead of trials.jsonl")
     sm.add_argument("--out", default="mvrank-out/simulation", help="output directory (default: mvrank-out/simulation)")

@@ -29,6 +29,7 @@ import numpy as np
 from scipy.optimize._numdiff import approx_derivative
 from scipy.sparse import lil_matrix
 
+from . import limits
 from .batch import hat
 
 
@@ -204,7 +205,7 @@ def _apply(R, T, X, z0, d, m, n):
     return R2, T2, X2
 
 
-BA_MAX_ITER = 50
+BA_MAX_ITER = limits.BA_MAX_ITER
 
 
 def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = BA_MAX_ITER, tol: float = 1e-10) -> BAResult:
@@ -222,9 +223,10 @@ def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = BA_MAX_ITER, tol
         D = np.diag(np.diag(H))
         while True:
             d = np.linalg.solve(H + mu * D, -g)
-            Rn, Tn, Xn = _apply(R, T, X, z0, d, m, n)
-            rn, _ = _residuals_and_jacobian(prob, Rn, Tn, Xn, z0, want_jac=False)
-            cn = 0.5 * rn @ rn
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a wild step: cost inf or nan,
+                Rn, Tn, Xn = _apply(R, T, X, z0, d, m, n)                      # rejected by the test below
+                rn, _ = _residuals_and_jacobian(prob, Rn, Tn, Xn, z0, want_jac=False)
+                cn = 0.5 * rn @ rn
             if cn < cost:
                 mu = max(mu / 3, 1e-12)
                 break
@@ -236,7 +238,11 @@ def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = BA_MAX_ITER, tol
             break
         small = cost - cn <= tol * cost or np.max(np.abs(d)) < 1e-13 or cn < 1e-24
         R, T, X, cost = Rn, Tn, Xn, cn
-        r, J = _residuals_and_jacobian(prob, R, T, X, z0)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            r, J = _residuals_and_jacobian(prob, R, T, X, z0)
+        if not np.isfinite(J).all():  # a corner ran off to infinity: no step from here
+            converged = False
+            break
         if small:
             converged = True
             break

@@ -17,4 +17,6 @@ DPS = (15, 1000)                # mvrank check --dps
 SIM_TRIALS = (1, 100_000)       # mvrank simulate --trials
 SIM_LEVELS_PX = (0.0, 50.0)     # mvrank simulate --levels
 SIM_SEED = (0, 2 ** 32 - 1)     # mvrank simulate --seed
+SIM_BA_MAX_ITER = (1, 100_000)  # mvrank simulate --ba-max-iter
+BA_MAX_ITER = 50                # its default: Levenberg-Marquardt iterations of bundle adjustment per trial
 PRECISION_MAX_K = (1, 300)      # mvrank precision --max-k

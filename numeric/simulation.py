@@ -60,9 +60,10 @@ def _weights(px: float, config: cubes.SceneConfig) -> tuple[float, float]:
     return lev * config.pixel, float(np.radians(config.line_noise_deg * lev / 5))
 
 
-def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float) -> dict:
-    """Bundle adjustment of every trial, started from Algorithm 1 (mixed) with its depths made positive."""
-    from .bundle import Problem, bundle_adjust_lm
+def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float, max_iter: int | None = None) -> dict:
+    """Bundle adjustment of every trial, started from Algorithm 1 (mixed) with its depths made positive, at most
+    ``max_iter`` Levenberg-Marquardt iterations (default :data:`numeric.bundle.BA_MAX_ITER`)."""
+    from .bundle import BA_MAX_ITER, Problem, bundle_adjust_lm
     _, edges = cubes.scene_corners(config)
     edges = np.array(edges)
     sp, sl = _weights(px, config)
@@ -73,7 +74,7 @@ def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float) -> dict
         t0 = time.perf_counter()
         x1 = P[t, 0] / P[t, 0, :, 2:3]
         res = bundle_adjust_lm(Problem(P[t], U[t], edges, sp, sl), list(start.R[t]), start.T[t],
-                               np.abs(start.alpha[t])[:, None] * x1)
+                               np.abs(start.alpha[t])[:, None] * x1, max_iter=max_iter or BA_MAX_ITER)
         R[t], T[t], A[t], it[t], conv[t] = np.array(res.R), res.T, res.alpha, res.iterations, res.converged
         secs[t] = time.perf_counter() - t0
     return {"R": R, "T": T, "alpha": A, "iterations": it, "converged": conv, "seconds": secs}
@@ -97,7 +98,7 @@ def cramer_rao_level(px: float, config: cubes.SceneConfig = cubes.SceneConfig())
 
 
 def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cubes.SceneConfig(),
-              methods=METHODS) -> dict:
+              methods=METHODS, ba_max_iter: int | None = None) -> dict:
     """The methods on ``trials`` noisy observations at ``px`` pixels: ``{method: {measure or flag: array}}``."""
     obs = [cubes.observe(px, trial_rng(seed, px, t), config) for t in range(trials)]
     P, L = np.array([o[0] for o in obs]), np.array([o[1] for o in obs])
@@ -121,7 +122,7 @@ def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cub
         out[name] = {**errors(r.R, r.T, r.alpha, truth, alpha_true), "iterations": r.iterations,
                      "converged": r.converged, "positive depths": r.positive}
         if name == "mixed" and "bundle-adjustment" in methods:
-            ba = bundle_adjustment(P, U, r, config, px)
+            ba = bundle_adjustment(P, U, r, config, px, ba_max_iter)
             timing["bundle-adjustment"] = float(ba["seconds"].sum())
             timing["bundle-adjustment per trial"] = [float(v) for v in ba["seconds"]]
             out["bundle-adjustment"] = {**errors(ba["R"], ba["T"], ba["alpha"], truth, alpha_true),

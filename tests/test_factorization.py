@@ -55,6 +55,20 @@ def test_simulation_is_exact_without_noise_and_reproducible(tmp_path):
     assert main(["simulate", "--levels", "x"]) == 2
 
 
+def test_the_bundle_adjustment_cap_is_the_one_asked_for():
+    """``--ba-max-iter``: with one iteration no trial can pass the convergence test (it needs a second cost); the
+    default and a larger cap give the same result on a trial that converges within the default."""
+    from numeric.simulation import run_level
+    one = run_level(1.0, 3, 7, methods=("eight-point", "points", "mixed", "bundle-adjustment"), ba_max_iter=1)
+    assert (one["bundle-adjustment"]["iterations"] == 1).all() and not one["bundle-adjustment"]["converged"].any()
+    default = run_level(1.0, 3, 7, methods=("eight-point", "points", "mixed", "bundle-adjustment"))
+    more = run_level(1.0, 3, 7, methods=("eight-point", "points", "mixed", "bundle-adjustment"), ba_max_iter=500)
+    assert default["bundle-adjustment"]["converged"].any()
+    for t in range(3):
+        if default["bundle-adjustment"]["converged"][t]:
+            assert more["bundle-adjustment"]["rotation 1-2"][t] == default["bundle-adjustment"]["rotation 1-2"][t]
+
+
 def test_a_level_reproduces_its_trials_whatever_other_levels_run():
     from numeric.simulation import run
     alone = run(levels=(2.0,), trials=3, seed=9)["trials"]["2.0"]["mixed"]["rotation 1-2"]

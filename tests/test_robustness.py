@@ -217,7 +217,8 @@ def test_readme_states_the_limits_of_the_code():
     assert f"[--views {lo}..{hi}]" in text and "--views 2..5" not in text
     for phrase in (f"at most {L.CHECK_MAX_VIEWS} views", f"at most {L.CHECK_MAX_FEATURES_PER_VIEW} features per view",
                    f"{L.CHECK_MAX_NUMBER_CHARS} characters", f"10^±{L.CHECK_MAX_EXPONENT}",
-                   f"--jobs {L.JOBS[0]}..{L.JOBS[1]}"):
+                   f"--jobs {L.JOBS[0]}..{L.JOBS[1]}", f"`--ba-max-iter` {L.SIM_BA_MAX_ITER[0]}..{L.SIM_BA_MAX_ITER[1]}",
+                   f"default {L.BA_MAX_ITER}), `--jobs`"):
         assert phrase in text, phrase
 
 
