@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from theory.symbols import reference_camera
+
 from . import configurations as cf
 
 
@@ -31,13 +33,16 @@ def plot_centres(ax, sc, baselines: Sequence[tuple[int, int]] = (), cover=()) ->
     """The centres, labelled ``o_i``, and the lines through the baselines ``o_i o_j`` asked for (dotted), long
     enough to pass every centre and the points ``cover``."""
     cs = centres(sc)
+    _mark_centres(ax, cs)
+    for i, j in baselines:
+        d = [b - a for a, b in zip(cs[i - 1], cs[j - 1])]
+        ax.plot(*zip(*_segment(cs[i - 1], d, cs + list(cover))), color="grey", ls=":", lw=1)
+
+
+def _mark_centres(ax, cs) -> None:
     ax.scatter(*zip(*cs), color="black", s=14)
     for k, c in enumerate(cs, start=1):
         ax.text(*c, f" o{k}", fontsize=8)
-    for i, j in baselines:
-        d = [b - a for a, b in zip(cs[i - 1], cs[j - 1])]
-        lo, hi = _range(cs[i - 1], d, cs + list(cover))
-        ax.plot(*zip(*[[a + t * c for a, c in zip(cs[i - 1], d)] for t in (lo, hi)]), color="grey", ls=":", lw=1)
 
 
 def plot_point(ax, P, label: str = "p", colour: str = "red", anchor=(0.0, 0.0, 0.0), length: float = 4.0) -> None:
@@ -63,14 +68,18 @@ def _range(base, d, cover, margin=0.15) -> tuple[float, float]:
     return lo - pad, hi + pad
 
 
+def _segment(base, d, cover) -> list[list[float]]:
+    """The ends of the piece of ``base + t d`` over :func:`_range`."""
+    return [[a + t * c for a, c in zip(base, d)] for t in _range(base, d, cover)]
+
+
 def line_segment(P, Q, cover=()) -> list[list[float]]:
     """The two ends of the segment :func:`plot_line` draws for the line through ``P`` and ``Q``."""
     p, q = finite(P), finite(Q)
     if p is None:
         p, q, P, Q = q, p, Q, P
     d = _floats(Q[:3]) if q is None else [b - a for a, b in zip(p, q)]
-    lo, hi = _range(p, d, list(cover) + ([q] if q else []))
-    return [[a + t * c for a, c in zip(p, d)] for t in (lo, hi)]
+    return _segment(p, d, list(cover) + ([q] if q else []))
 
 
 def plot_line(ax, P, Q, cover=(), label: str = "L", colour: str = "blue") -> None:
@@ -142,16 +151,20 @@ def backprojection_centre(cam) -> list[float]:
 
 
 def _views(cams) -> dict:
-    import sympy as sp
-    eye = type(next(iter(cams.values())))(sp.eye(3), sp.zeros(3, 1))
-    return {1: eye, **cams}
+    return {1: reference_camera(), **cams}
+
+
+def _plane_normal(cam, l):
+    """``R^T l``: the normal, in view 1's frame, of the plane through ``o`` that ``l`` back-projects to (5)."""
+    import numpy as np
+    return np.array(_floats(cam.R.T * l))
 
 
 def backprojected_plane(cam, l):
     """The plane ``l^T (R X + T) = 0`` of the coimage ``l`` (5): a point on it (the centre) and two directions
     spanning it (orthogonal to the normal ``R^T l``)."""
     import numpy as np
-    n = np.array(_floats(cam.R.T * l))
+    n = _plane_normal(cam, l)
     a = np.cross(n, [1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 * np.linalg.norm(n) else np.cross(n, [0.0, 1.0, 0.0])
     return backprojection_centre(cam), a, np.cross(n, a)
 
@@ -167,7 +180,7 @@ def ray_meets_planes(cams, points, lines) -> list[list[float]]:
     out = []
     for i, ls in sorted(lines.items()):
         for l in ls:
-            n = np.array(_floats(every[i].R.T * l))
+            n = _plane_normal(every[i], l)
             if abs(n @ d) > 1e-12 * np.linalg.norm(n) * np.linalg.norm(d):
                 out.append(list((n @ np.array(backprojection_centre(every[i]))) / (n @ d) * d))
     return out
@@ -195,7 +208,5 @@ def plot_measurements(ax, cams, points, lines, reach: float, colours=("red", "bl
             plot_plane(ax, *backprojected_plane(every[i], l), cover=cs + ends, colour=colours[1], label=f"l{i}")
     for mark in ray_meets_planes(cams, points, lines):
         ax.scatter(*mark, color=colours[1], marker="x", s=40)
-    for k, c in enumerate(cs, start=1):
-        ax.scatter(*c, color="black", s=14)
-        ax.text(*c, f" o{k}", fontsize=8)
+    _mark_centres(ax, cs)
     return cs

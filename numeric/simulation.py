@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from . import batch, cubes
+from . import batch, cubes, limits
 
 LEVELS_PX = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0)
 METHODS = ("eight-point", "points", "mixed")
@@ -60,10 +60,10 @@ def _weights(px: float, config: cubes.SceneConfig) -> tuple[float, float]:
     return lev * config.pixel, float(np.radians(config.line_noise_deg * lev / 5))
 
 
-def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float, max_iter: int | None = None) -> dict:
+def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float, max_iter: int = limits.BA_MAX_ITER) -> dict:
     """Bundle adjustment of every trial, started from Algorithm 1 (mixed) with its depths made positive, at most
-    ``max_iter`` Levenberg-Marquardt iterations (default :data:`numeric.bundle.BA_MAX_ITER`)."""
-    from .bundle import BA_MAX_ITER, Problem, bundle_adjust_lm
+    ``max_iter`` Levenberg-Marquardt iterations."""
+    from .bundle import Problem, bundle_adjust_lm
     _, edges = cubes.scene_corners(config)
     edges = np.array(edges)
     sp, sl = _weights(px, config)
@@ -74,7 +74,7 @@ def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float, max_ite
         t0 = time.perf_counter()
         x1 = P[t, 0] / P[t, 0, :, 2:3]
         res = bundle_adjust_lm(Problem(P[t], U[t], edges, sp, sl), list(start.R[t]), start.T[t],
-                               np.abs(start.alpha[t])[:, None] * x1, max_iter=max_iter or BA_MAX_ITER)
+                               np.abs(start.alpha[t])[:, None] * x1, max_iter=max_iter)
         R[t], T[t], A[t], it[t], conv[t] = np.array(res.R), res.T, res.alpha, res.iterations, res.converged
         secs[t] = time.perf_counter() - t0
     return {"R": R, "T": T, "alpha": A, "iterations": it, "converged": conv, "seconds": secs}
@@ -98,7 +98,7 @@ def cramer_rao_level(px: float, config: cubes.SceneConfig = cubes.SceneConfig())
 
 
 def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cubes.SceneConfig(),
-              methods=METHODS, ba_max_iter: int | None = None) -> dict:
+              methods=METHODS, ba_max_iter: int = limits.BA_MAX_ITER) -> dict:
     """The methods on ``trials`` noisy observations at ``px`` pixels: ``{method: {measure or flag: array}}``."""
     obs = [cubes.observe(px, trial_rng(seed, px, t), config) for t in range(trials)]
     P, L = np.array([o[0] for o in obs]), np.array([o[1] for o in obs])

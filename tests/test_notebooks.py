@@ -25,9 +25,8 @@ def test_notebook_runs_and_its_committed_outputs_are_current(src):
     fresh = nbtools.execute(nbtools.build(src))  # a failing assert in a cell raises here
     committed = nbformat.read(nbtools.OUT / f"{src.stem}.ipynb", as_version=4)
     assert [c.source for c in committed.cells] == [c.source for c in fresh.cells], "sources changed: refresh"
-    old, new = nbtools.text_outputs(committed), nbtools.text_outputs(fresh)
-    assert nbtools.same_outputs(old, new), next(
-        (k, a, b) for k, (a, b) in enumerate(zip(old, new)) if len(a) != len(b) or not all(map(nbtools.same_text, a, b)))
+    difference = nbtools.first_difference(nbtools.text_outputs(committed), nbtools.text_outputs(fresh))
+    assert difference is None, difference
 
 
 def test_readme_tour_and_ledger_summary_are_current():

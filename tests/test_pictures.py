@@ -13,6 +13,7 @@ import sympy as sp  # noqa: E402
 from numeric import configurations as cf  # noqa: E402
 from numeric import pictures as pic  # noqa: E402
 from numeric.user_check import parse_scene  # noqa: E402
+from theory.symbols import reference_camera  # noqa: E402
 
 
 def _on_line(x, a, b):
@@ -69,7 +70,7 @@ def test_c30_planes_meet_the_ray_in_one_point_and_a_moved_line_does_not():
 @pytest.mark.parametrize("cid", ["C30", "C32"])
 def test_backprojected_planes_contain_their_centres_with_the_coimage_normal(cid):
     us = parse_scene(open(f"docs/ledger/scenes/{cid}.json").read(), cid)
-    views = {1: type(next(iter(us.cams.values())))(sp.eye(3), sp.zeros(3, 1)), **us.cams}
+    views = {1: reference_camera(), **us.cams}
     for i, ls in us.lines.items():
         for l in ls:
             o, u, v = pic.backprojected_plane(views[i], l)

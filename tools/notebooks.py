@@ -68,30 +68,24 @@ def _coalesced(outputs) -> list:
     out = []
     for o in outputs:
         if out and o.output_type == "stream" and out[-1].output_type == "stream" and out[-1].name == o.name:
-            out[-1].text += o.text
+            out[-1] = nbformat.v4.new_output("stream", name=o.name, text=out[-1].text + o.text)
         else:
             out.append(o)
     return out
 
 
 def text_outputs(nb) -> list:
-    """Per code cell, its text outputs (stream text, text/plain results, errors), for comparison. Consecutive
-    pieces of one stream are joined: where the kernel cuts a stream depends on timing, not on the code."""
+    """Per code cell, its text outputs (stream text, text/plain results, errors), for comparison, streams
+    :func:`_coalesced`."""
     out = []
     for c in nb.cells:
         if c.cell_type != "code":
             continue
-        texts, last = [], None
-        for o in c.get("outputs", []):
+        texts = []
+        for o in _coalesced(c.get("outputs", [])):
             if o.output_type == "stream":
-                if last == o.name:
-                    texts[-1] += o.text
-                else:
-                    texts.append(o.text)
-                last = o.name
-                continue
-            last = None
-            if o.output_type in ("execute_result", "display_data"):
+                texts.append(o.text)
+            elif o.output_type in ("execute_result", "display_data"):
                 texts.append(o.get("data", {}).get("text/plain", "") if "image/png" not in o.get("data", {}) else "<image>")
             elif o.output_type == "error":
                 texts.append(f"{o.ename}: {o.evalue}")
@@ -129,10 +123,16 @@ def same_text(a: str, b: str) -> bool:
     return True
 
 
-def same_outputs(committed: list, fresh: list) -> bool:
-    """:func:`text_outputs` of two runs agree cell by cell, output by output, up to :func:`same_text`."""
-    return len(committed) == len(fresh) and all(
-        len(c) == len(f) and all(same_text(x, y) for x, y in zip(c, f)) for c, f in zip(committed, fresh))
+def first_difference(committed: list, fresh: list):
+    """The first code cell (index, committed texts, fresh texts) where :func:`text_outputs` of two runs differ
+    beyond :func:`same_text`, or ``None``."""
+    if len(committed) != len(fresh):
+        return len(min(committed, fresh, key=len)), committed[len(fresh):], fresh[len(committed):]
+    for k, (c, f) in enumerate(zip(committed, fresh)):
+        if len(c) != len(f) or not all(same_text(x, y) for x, y in zip(c, f)):
+            return k, c, f
+    return None
+
 
 
 # The README's tour: each excerpt is the head of a real command's output, between <!-- tour:NAME --> markers.
@@ -256,7 +256,8 @@ def main(argv=None) -> int:
         target = OUT / f"{src.stem}.ipynb"
         nb = execute(build(src))
         if args.check:
-            same = target.exists() and same_outputs(text_outputs(nbformat.read(target, as_version=4)), text_outputs(nb))
+            same = target.exists() and first_difference(text_outputs(nbformat.read(target, as_version=4)),
+                                                        text_outputs(nb)) is None
             print(f"{src.stem}: {'current' if same else 'DIFFERS'}")
             bad += not same
         else:

@@ -14,20 +14,16 @@ from theory.patterns import Pattern
 from theory.ranks import exact_rank
 
 fig = plt.figure(figsize=(13, 4.5))
-sc1 = cf.point_on_baseline(2, 5, view=2)
-r1 = exact_rank(M_p(cf.images_of(sc1), sc1.cams))
-ax = fig.add_subplot(131, projection="3d")
-pic.plot_centres(ax, sc1, baselines=[(1, 2)], cover=[pic.finite(sc1.X)])
-pic.plot_point(ax, sc1.X)
-pic.equal_axes(ax)
-ax.set_title(f"point on the baseline o1 o2: rank M_p = {r1}", fontsize=9)
-sc2 = cf.collinear_centres(3, 6)
-r2 = exact_rank(M_p(cf.images_of(sc2), sc2.cams))
-ax = fig.add_subplot(132, projection="3d")
-pic.plot_centres(ax, sc2, baselines=[(1, 2)], cover=[pic.finite(sc2.X)])
-pic.plot_point(ax, sc2.X)
-pic.equal_axes(ax)
-ax.set_title(f"collinear centres, point on their line: rank M_p = {r2}", fontsize=9)
+point_ranks = []
+for k, (sc, what) in enumerate([(cf.point_on_baseline(2, 5, view=2), "point on the baseline o1 o2"),
+                                (cf.collinear_centres(3, 6), "collinear centres, point on their line")], start=1):
+    point_ranks.append(exact_rank(M_p(cf.images_of(sc), sc.cams)))
+    ax = fig.add_subplot(1, 3, k, projection="3d")
+    pic.plot_centres(ax, sc, baselines=[(1, 2)], cover=[pic.finite(sc.X)])
+    pic.plot_point(ax, sc.X)
+    pic.equal_axes(ax)
+    ax.set_title(f"{what}: rank M_p = {point_ranks[-1]}", fontsize=9)
+r1, r2 = point_ranks
 sc3 = cf.coplanar_centres_line(3, 7)
 r3 = exact_rank(M_l(cf.lines_of(sc3), sc3.cams))
 ax = fig.add_subplot(133, projection="3d")
