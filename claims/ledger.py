@@ -139,7 +139,8 @@ def to_markdown(rows: list[dict]) -> str:
         if r["checks"]:
             out += ["| check | kind | computed | paper's statement | sharper | arithmetic | seeds |", "|---|---|---|---|---|---|---|"]
             for ch in r["checks"]:
-                seed = ch["seed"] if ch["seed"] is not None else "-"
+                seed = ch["seed"]
+                seed = "-" if seed is None else ", ".join(map(str, seed)) if isinstance(seed, (list, tuple)) else seed
                 out.append(f"| {ch['name']} | {ch['kind']} | {ch['computed']} | {_yes(ch['paper_statement_true'])} | "
                            f"{_yes(ch['sharper_statement_true'])} | {ch['field']} | {seed} |")
         else:

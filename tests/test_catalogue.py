@@ -121,6 +121,23 @@ def test_collinear_centres_give_lines_a_four_view_generator():
     assert g["certified"] and c["certified"]
 
 
+@pytest.mark.slow
+def test_a_piece_the_known_generators_do_not_span_is_certified_by_its_lifted_generator(tmp_path):
+    """Four views of a line, all centres on one line, (1,1,1,1): the three-view constraints span 30 of the 31
+    dimensions, so the row is certified only after the missing generator is lifted, and its certificate (whose
+    generators span 31 only with that one) rechecks with sympy at dim 31. Takes about 35 s (sympy's exact recheck)."""
+    certs = tmp_path / "certs"
+    argv = ["ideals", "--family", "lines", "--views", "4", "--cameras", "collinear", "--max-degree", "1",
+            "--out", str(tmp_path / "o"), "--jobs", "1", "--certificates", str(certs)]
+    assert main(argv) == 0
+    row = next(r for r in json.loads((tmp_path / "o" / "ideals.json").read_text())["rows"]
+               if r["multidegree"] == [1, 1, 1, 1])
+    assert (row["dim_ideal"], row["dim_multilinear"], row["certified"]) == (31, 30, True)
+    cert = certs / "lines_m4_collinear_1111.json"
+    res = subprocess.run([sys.executable, str(certs / "recheck.py"), str(cert)], capture_output=True, text=True)
+    assert res.returncode == 0 and "dim 31" in res.stdout, res.stdout + res.stderr
+
+
 @pytest.fixture(scope="module")
 def small_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("ideals")
@@ -181,3 +198,20 @@ def test_committed_catalogue_is_current():
         todo = ct.tasks((fam,), (m,))[0]
         fresh = [r for t in todo for r in ct.run_task(t)["rows"]]
         assert committed == json.loads(json.dumps(fresh)), (fam, m)
+
+
+def test_a_tables_status_reads_the_top_piece(monkeypatch):
+    """``minors_against_ideal``'s status: 'ideal' when no piece is short; 'saturation' when only pieces below the
+    top multidegree (d, ..., d) are short (the minors' ideal agrees with the true one in high degree); 'neither'
+    when the top piece itself is short. Rows are made up here to reach the third case, which no instance of the
+    tables reaches at max degree 2 (pp, ppp, lll, lpl, ppl are 'saturation'; pl, pll 'ideal')."""
+    def rows(*pieces):
+        return {"rows": [{"multidegree": list(d), "dim_minors": a, "dim_ideal": b, "certified": True}
+                         for d, a, b in pieces]}
+    cases = {"ideal": rows(((0, 2), 0, 0), ((1, 1), 1, 1), ((2, 2), 9, 9)),
+             "saturation": rows(((0, 2), 0, 0), ((1, 1), 0, 1), ((2, 2), 9, 9)),
+             "neither": rows(((0, 2), 0, 0), ((1, 1), 1, 1), ((2, 2), 8, 9))}
+    for want, res in cases.items():
+        monkeypatch.setattr(ct, "run_task", lambda task, res=res: res)
+        got = ct.minors_against_ideal(2, "pp")
+        assert got["status"] == want, (want, got)

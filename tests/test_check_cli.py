@@ -205,3 +205,20 @@ def test_the_exact_verdict_is_invariant_to_scaling_a_camera(name, tmp_path, caps
         for key in ("rank", "exact_rank_of_input", "consistent", "bound", "generic_rank", "diagnosis"):
             assert got[key] == ref[key], (name, k, key, got[key], ref[key])
         assert got["singular_values"] == pytest.approx(ref["singular_values"], rel=1e-12, abs=1e-300), (name, k)
+
+
+def test_the_noise_verdict_is_a_chi_square_test_at_the_stated_sigma(capsys):
+    """pixels.json's rank-1 statistic c (px^2, dof 6) is consistent at sigma exactly when c / sigma^2 is at most
+    the chi-square quantile q of the false-alarm rate (scipy's ppf): the verdict flips at sigma* = sqrt(c / q).
+    Checked just above and just below sigma* (factor 1.05), with q recomputed here."""
+    from scipy.stats import chi2
+    assert main(["check", str(EXAMPLES / "pixels.json"), "--json"]) == 0
+    noise = json.loads(capsys.readouterr().out)["noise"]
+    t = next(t for t in noise["tests"] if t["rank_at_most"] == 1)
+    q = chi2.ppf(1 - noise["false_alarm"], t["dof"])
+    assert t["threshold"] == pytest.approx(q * noise["sigma_px"] ** 2, rel=1e-12)
+    star = float((t["chi2_px2"] / q) ** 0.5)
+    for sigma, rank in ((star * 1.05, 1), (star / 1.05, 2)):
+        main(["check", str(EXAMPLES / "pixels.json"), "--json", "--sigma-px", repr(sigma)])
+        res = json.loads(capsys.readouterr().out)
+        assert res["rank"] == rank, (sigma, star, res["noise"]["tests"])

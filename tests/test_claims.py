@@ -94,6 +94,16 @@ def test_evidence_is_the_recorded_one(chk):
     assert not diffs, diffs[:10]
 
 
+def test_the_scenes_of_a_check_are_drawn_from_distinct_seeds():
+    """Every check that records several seeds draws each scene from its own (a cross-check of two arrangements
+    from one seed would not be two draws). The evidence test above ties these recorded seeds to the code's."""
+    for cid, rec in RECORDED.items():
+        for chk in rec["checks"]:
+            seeds = chk.get("seed")
+            if isinstance(seeds, list):
+                assert len(set(map(str, seeds))) == len(seeds), (cid, chk["name"], seeds)
+
+
 def test_differences_see_what_a_finding_hides():
     assert _differences({"a": [1, 2.0, "x"]}, {"a": [1, 2.0, "x"]}) == []
     assert _differences({"a": 1.0000001}, {"a": 1.0}) and not _differences({"a": 1.0 + 1e-12}, {"a": 1.0})

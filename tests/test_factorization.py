@@ -77,7 +77,8 @@ def test_a_level_reproduces_its_trials_whatever_other_levels_run():
 
 
 def test_batched_algorithm1_is_the_reference_algorithm1():
-    """Same noisy data, same start: the batched implementation gives the reference's motions, depths, iterations."""
+    """Same noisy data, same start: the batched implementation gives the reference's rotations, translations (in the
+    unit lambda_1^1 = 1 of (64)), depths and iterations."""
     import numpy as np
     from numeric import batch
     from numeric.factorization import algorithm1
@@ -90,6 +91,7 @@ def test_batched_algorithm1_is_the_reference_algorithm1():
         ref = algorithm1([list(v) for v in P[k]], [[list(c) for c in v] for v in L[k]], eps=1e-8, max_iter=100)
         assert ref.iterations == r.iterations[k]
         assert max(np.abs(ref.motions[i][0] - r.R[k, i]).max() for i in range(3)) < 1e-9
+        assert max(np.abs(ref.motions[i][1] - r.T[k, i]).max() for i in range(3)) < 1e-9  # both with lambda_1^1 = 1
         assert np.abs(ref.depths - r.alpha[k]).max() < 1e-9
 
 

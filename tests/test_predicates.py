@@ -48,6 +48,20 @@ def test_c22_an_unrecognised_minor_is_a_failure_not_a_crash(monkeypatch):
     assert [row[0] for row in o.evidence.numbers["neither"] if row[3] == "unrecognised"] == ["ppp+plane"]
 
 
+def test_c22_only_a_plane_row_and_one_block_row_in_two_of_the_first_three_columns_follows_from_47():
+    """The identity pi^2 m_ab = h_a w_b - h_b w_a holds for the 2x2 minors of the plane row and one row in columns
+    a, b < 3 (checked symbolically); any other shape (two rows of a block, a T column, a 3x3 minor) is answered
+    False, never unpacked."""
+    from claims.incidence import _follows_from_47
+    from theory.matrices import symbolic_instance
+    from theory.patterns import Pattern
+    M = symbolic_instance(Pattern.parse("lll+plane"))   # rows: view 2's line, view 3's line, the plane row
+    p = M.rows - 1
+    assert _follows_from_47(M, p, (0, p), (0, 1)) and _follows_from_47(M, p, (1, p), (1, 2))
+    for rows, cols in (((0, 1), (0, 1)), ((0, p), (0, 3)), ((0, 1, p), (0, 1, 2)), ((0, p), (1,))):
+        assert not _follows_from_47(M, p, rows, cols), (rows, cols)
+
+
 # ---------------------------------------------------------------- C07: the float check names the minors itself
 def test_c07_float_check_decides_the_names(monkeypatch):
     import claims.points as pts
