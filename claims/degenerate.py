@@ -71,6 +71,11 @@ claim("C31", "eq55-degenerate", "(55)", "the six-view point-line-line-line-point
       "{fig8_float_scenes[cases]} float decisions)", section=S)
 
 
+def _note_margin(run, sv: str):
+    """Float mode: the power of ten by which the last (smallest-eps) case's ``sv`` cleared the rank tolerance."""
+    run.note(f"smallest eps: {sv} / tolerance", f"10^{math.floor(math.log10(run.margin()))}")
+
+
 def c31_cases(run, draw):
     """(55) in Fig. 8, with p lifted off the plane by eps, and generic."""
     P = Pattern.parse("plllpp")
@@ -81,7 +86,7 @@ def c31_cases(run, draw):
         sc = cf.fig8_scene(draw, eps)
         run.rank(f"p lifted by {eps}", pattern_matrix, P, sc.features(P), sc.cams, None, paper=1)
     if not run.exact:
-        run.note("smallest eps: sigma_1 / tolerance", f"10^{math.floor(math.log10(run.margin()))}")
+        _note_margin(run, "sigma_1")
     sc = cf.generic_scene(6, draw)
     run.rank("generic", pattern_matrix, P, sc.features(P), sc.cams, None, paper=1)
 
@@ -124,7 +129,7 @@ def c32_cases(run, draw):
             sc, l1 = cf.lp_rank_one(m, draw, eps=eps)
             run.rank(f"last centre off the plane by {eps} m={m}", M_lp, l1, cf.images_of(sc, m), sc.cams, paper=2)
         if not run.exact:
-            run.note("smallest eps: sigma_2 / tolerance", f"10^{math.floor(math.log10(run.margin()))}")
+            _note_margin(run, "sigma_2")
         sc, l1 = cf.lp_rank_one(m, draw)
         sc.X = sp.Matrix(list(sc.X[:3]) + [sp.Rational(1, 7)])
         # a finite point on the plane of o_1 and l_1: the images R_i^-1 x_i ~ d - o_i / 7 stop being parallel for

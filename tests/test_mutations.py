@@ -67,3 +67,20 @@ def test_global_sign_of_hat_is_an_invariance_not_a_bug(monkeypatch):
     Rg = polynomial_ring(M.free_symbols)
     assert flipped != M
     assert [normalize(x.poly) for x in minors(flipped, 3, 3, Rg)] == [normalize(x.poly) for x in minors(M, 3, 3, Rg)]
+
+
+def test_every_mutant_of_the_mutation_run_still_applies():
+    """Each textual mutant of ``tools/mutation.py`` names a change that occurs exactly once in its file and changes
+    it, so a refactor that moves the code is seen here, not as an 'invalid' row of the next mutation report."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("mutation", root / "tools" / "mutation.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["mutation"] = mod   # its dataclasses look their module up
+    spec.loader.exec_module(mod)
+    mutants = mod.CATALOGUE + mod.DECIDERS
+    assert len({mu.id for mu in mutants}) == len(mutants)
+    for mu in mutants:
+        assert (root / mu.path).read_text().count(mu.old) == 1 and mu.old != mu.new, mu.id

@@ -233,7 +233,7 @@ DECIDERS = (
     Mutant("K15", "claims/incidence.py", "if len(rows) != 2 or len(others) != 1 or len(cols) != 2 or max(cols) >= 3:",
            "if len(cols) != 2 or max(cols) >= 3:", (PRED,), "a minor with two non-plane rows taken as a (47) minor"),
     Mutant("K16", "claims/degenerate.py", 'f"10^{math.floor(math.log10(run.margin()))}"',
-           'f"10^{math.ceil(math.log10(run.margin()))}"', k("C31"), "the margin of C31 rounded up"),
+           'f"10^{math.ceil(math.log10(run.margin()))}"', k("C31", "C32"), "the margins of C31 and C32 rounded up"),
     Mutant("K17", "claims/experiment.py", '"interval": simulation.pct(simulation.CI_LEVEL)', '"interval": "95 %"', (PRED,),
            "C38's interval level written into the finding"),
     Mutant("K18", "claims/universal.py", 'n["largest gap value"] <= n["auc goal"]', 'n["largest gap value"] <= 10 * n["auc goal"]',
