@@ -17,6 +17,8 @@ from pathlib import Path
 
 from numeric import limits as L
 
+RECONSTRUCT_METHODS = ("eight-point", "points", "mixed", "bundle-adjustment")  # numeric.reconstruct.METHODS
+
 COMMANDS = {
     "tables": "constraint tables of every instance of the multiple-view matrix",
     "verify": "run every claim's checks and write the ledger",
@@ -25,6 +27,8 @@ COMMANDS = {
     "precision": "the precision study: float64 against mpmath 30/50/100 digits near degeneracies",
     "simulate": "the Section 7 experiment: Algorithm 1, points only against mixed features, under noise",
     "ideals": "the ideal catalogue: true ideals against minors and classical constraints, per family and cameras",
+    "reconstruct": "motion and structure of a measured sequence by the eight-point algorithm and Algorithm 1, against "
+                   "the sequence's cameras",
 }
 
 
@@ -322,6 +326,26 @@ def cmd_benchmark(args) -> int:
     return 0
 
 
+def cmd_reconstruct(args) -> int:
+    """``mvrank reconstruct DATASET``: every method, side by side, with its errors against the dataset's cameras."""
+    from numeric.dataset import DatasetError
+    from numeric.readers import read_dataset
+    from numeric import reconstruct as rc
+    from numeric.real_factorization import ReconstructionError
+    from .output import strict_json
+    methods = rc.METHODS if args.method == "all" else (args.method,)
+    try:
+        ds = read_dataset(Path(args.dataset))
+    except DatasetError as e:
+        raise UsageError(str(e)) from None
+    try:
+        doc = rc.reconstruct(ds, methods, args.reference, None if args.json else _progress)
+    except ReconstructionError as e:
+        raise UsageError(f"{args.dataset}: {e}") from None
+    sys.stdout.write(strict_json(doc) + "\n" if args.json else rc.render(doc))
+    return 0
+
+
 def cmd_precision(args) -> int:
     from numeric import precision as prec
     from .output import manifest, strict_json, write_atomically
@@ -509,6 +533,21 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default="mvrank-out/benchmark", help="output directory (default: mvrank-out/benchmark)")
     b.add_argument("--force", action="store_true", help="let a run on other datasets replace a complete one")
     b.set_defaults(func=cmd_benchmark)
+
+    rc = sub.add_parser("reconstruct", help=COMMANDS["reconstruct"], description=COMMANDS["reconstruct"] + ". R, T "
+                        "are the motion of each view relative to the reference view in calibrated coordinates "
+                        "(lambda x_i = R_i X + T_i, X in the reference view's frame; T up to scale). Errors: rotation "
+                        "and translation direction (degrees) against the cameras decomposed from the dataset's P, "
+                        "structure against its 3-D points after a similarity alignment.")
+    rc.add_argument("dataset", help="dataset directory (the VGG layout or a COLMAP text model)")
+    rc.add_argument("--method", choices=("all",) + RECONSTRUCT_METHODS, default="all",
+                    help="eight-point (pairwise, reference to each view), points (Algorithm 1, points only), mixed "
+                    "(Algorithm 1 with free lines and the point-on-line incidences found in the data), "
+                    "bundle-adjustment (points and lines, Huber loss, from Algorithm 1 with points); default: all")
+    rc.add_argument("--reference", type=_int_in("--reference", 0, 100000), default=0,
+                    help="the reference view, 0-based (default: 0)")
+    rc.add_argument("--json", action="store_true", help="machine-readable output (strict JSON)")
+    rc.set_defaults(func=cmd_reconstruct)
 
     pr = sub.add_parser("precision", help=COMMANDS["precision"], description=COMMANDS["precision"])
     pr.add_argument("--out", default="mvrank-out/precision", help="output directory (default: mvrank-out/precision)")

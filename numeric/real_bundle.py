@@ -1,0 +1,153 @@
+"""Bundle adjustment on measured tracks: the geometric gold standard a careful practitioner runs after Algorithm 1.
+
+Minimises, over the motion of every view but the reference (``R_v = exp(hat(w_v)) R_v^0``, ``T_v``), the points
+``X_j`` and the lines (a point ``L0`` and a unit direction ``Ld``, moved in the plane normal to the starting
+direction: two coordinates for the point, two for the direction, the line's four degrees of freedom), a robust sum
+of the pixel residuals:
+
+* a corner ``u`` of view ``v``: ``pi(K_v (R_v X_j + T_v)) - u`` (two residuals);
+* a segment of view ``v``: the signed distances of its two end points to the projected line (two residuals, the
+  line through the projections of ``L0`` and of the point at infinity ``[Ld; 0]``);
+
+with the Huber loss at ``HUBER_K`` x ``sigma_px`` (``sigma_px`` the dataset check's noise estimate,
+:func:`numeric.track_check.check_dataset`). Converged: scipy's tolerances (``TOL`` on the cost, the step and the
+gradient) met within ``MAX_NFEV`` evaluations.
+The gauge is the reference view (``R = I``, ``T = 0``, not parameters) and the scale: one extra residual ties
+``|T_s|`` of the view ``s`` farthest from the reference to its starting value. ``scipy.optimize.least_squares``
+(trust region reflective, finite differences over the Jacobian's sparsity pattern).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.sparse import lil_matrix
+
+from .dataset import Dataset
+from .real_factorization import Factorization, Observations
+
+MAX_NFEV = 200
+HUBER_K = 1.345          # the Huber threshold in sigmas (95 % efficiency at Gaussian noise)
+TOL = 1e-10
+
+
+def _rodrigues(w: np.ndarray) -> np.ndarray:
+    """exp(hat(w)) for a stack (k, 3)."""
+    t = np.linalg.norm(w, axis=1)
+    k = np.where(t[:, None] > 0, w / np.where(t > 0, t, 1)[:, None], 0)
+    K = np.zeros((len(w), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    K = K - np.swapaxes(K, 1, 2)
+    s, c = np.sin(t)[:, None, None], np.cos(t)[:, None, None]
+    return np.eye(3) + s * K + (1 - c) * K @ K
+
+
+def _normal_basis(d: np.ndarray) -> np.ndarray:
+    """Two unit vectors normal to each row of ``d`` (k, 3) and to each other: (k, 2, 3)."""
+    a = np.where(np.abs(d[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]])
+    e1 = np.cross(d, a)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    return np.stack([e1, np.cross(d, e1)], 1)
+
+
+class _Problem:
+    def __init__(self, ds: Dataset, f: Factorization, obs: Observations):
+        self.m, self.ref = ds.m, f.reference
+        self.views = [v for v in range(ds.m) if v != f.reference]
+        self.R0, self.T0 = f.R.copy(), f.T.copy()
+        bad_p, bad_l = set(f.rejected_points), set(f.rejected_lines)
+        self.pts = [j for j in range(len(f.X)) if np.isfinite(f.X[j, 0]) and j not in bad_p]
+        self.lns = [k for k in range(len(f.line_points)) if np.isfinite(f.line_points[k, 0]) and k not in bad_l
+                    and len(obs.lines[k]) >= 3]
+        self.X0 = f.X[self.pts]
+        self.L0, self.Ld = f.line_points[self.lns], f.line_directions[self.lns]
+        self.B = _normal_basis(self.Ld) if len(self.lns) else np.zeros((0, 2, 3))
+        # observations as flat arrays: view, feature (row in self.pts / self.lns), measurement
+        pv, pj, pu = [], [], []
+        for i, j in enumerate(self.pts):
+            for v, u in obs.pixels[j].items():
+                pv.append(v), pj.append(i), pu.append(u)
+        lv, lk, ls = [], [], []
+        for i, k in enumerate(self.lns):
+            for v, s in obs.segments[k].items():
+                lv.append(v), lk.append(i), ls.append(s)
+        self.pv, self.pj, self.pu = np.array(pv, int), np.array(pj, int), np.array(pu).reshape(-1, 2)
+        self.lv, self.lk, self.ls = np.array(lv, int), np.array(lk, int), np.array(ls).reshape(-1, 4)
+        self.K = np.array(obs.K)
+        self.scale_view = max(self.views, key=lambda v: np.linalg.norm(self.T0[v]))
+        self.scale = np.linalg.norm(self.T0[self.scale_view])
+        self.nc, self.np_, self.nl = 6 * len(self.views), 3 * len(self.pts), 4 * len(self.lns)
+
+    def unpack(self, x):
+        R, T = self.R0.copy(), self.T0.copy()
+        c = x[:self.nc].reshape(-1, 6)
+        R[self.views] = _rodrigues(c[:, :3]) @ self.R0[self.views]
+        T[self.views] = self.T0[self.views] + c[:, 3:]
+        X = self.X0 + x[self.nc:self.nc + self.np_].reshape(-1, 3)
+        q = x[self.nc + self.np_:].reshape(-1, 4)
+        L0 = self.L0 + np.einsum("ka,kai->ki", q[:, :2], self.B)
+        Ld = self.Ld + np.einsum("ka,kai->ki", q[:, 2:], self.B)
+        Ld = Ld / np.linalg.norm(Ld, axis=1, keepdims=True)
+        return R, T, X, L0, Ld
+
+    def residuals(self, x):
+        R, T, X, L0, Ld = self.unpack(x)
+        Rv, Tv, Kv = R[self.pv], T[self.pv], self.K[self.pv]
+        q = np.einsum("nij,nj->ni", Kv, np.einsum("nij,nj->ni", Rv, X[self.pj]) + Tv)
+        rp = (q[:, :2] / q[:, 2:] - self.pu).ravel()
+        out = [rp]
+        if len(self.lv):
+            Rl, Tl, Kl = R[self.lv], T[self.lv], self.K[self.lv]
+            a = np.einsum("nij,nj->ni", Kl, np.einsum("nij,nj->ni", Rl, L0[self.lk]) + Tl)
+            b = np.einsum("nij,nj->ni", Kl, np.einsum("nij,nj->ni", Rl, Ld[self.lk]))
+            lp = np.cross(a, b)
+            n = np.linalg.norm(lp[:, :2], axis=1)
+            e0 = np.sum(np.column_stack([self.ls[:, :2], np.ones(len(lp))]) * lp, 1) / n
+            e1 = np.sum(np.column_stack([self.ls[:, 2:4], np.ones(len(lp))]) * lp, 1) / n
+            out.append(np.column_stack([e0, e1]).ravel())
+        out.append([1e3 * (np.linalg.norm(T[self.scale_view]) / self.scale - 1)])
+        return np.concatenate(out)
+
+    def sparsity(self):
+        rows = 2 * len(self.pv) + 2 * len(self.lv) + 1
+        S = lil_matrix((rows, self.nc + self.np_ + self.nl), dtype=int)
+        col = {v: 6 * i for i, v in enumerate(self.views)}
+        r = 0
+        for v, j in zip(self.pv, self.pj):
+            if v in col:
+                S[r:r + 2, col[v]:col[v] + 6] = 1
+            S[r:r + 2, self.nc + 3 * j:self.nc + 3 * j + 3] = 1
+            r += 2
+        for v, k in zip(self.lv, self.lk):
+            if v in col:
+                S[r:r + 2, col[v]:col[v] + 6] = 1
+            c0 = self.nc + self.np_ + 4 * k
+            S[r:r + 2, c0:c0 + 4] = 1
+            r += 2
+        c = col[self.scale_view]
+        S[r, c + 3:c + 6] = 1
+        return S
+
+
+def bundle_adjust(ds: Dataset, start: Factorization, sigma_px: float, obs: Observations | None = None,
+                  use_lines: bool = True, max_nfev: int = MAX_NFEV) -> dict:
+    """Bundle adjustment from ``start`` (its kept tracks); the result in the reference view's frame."""
+    t0 = time.perf_counter()
+    obs = obs or Observations.of(ds)
+    if not use_lines:
+        obs = Observations(obs.m, obs.K, obs.points, obs.pixels, [], [])
+    pb = _Problem(ds, start, obs)
+    x0 = np.zeros(pb.nc + pb.np_ + pb.nl)
+    res = least_squares(pb.residuals, x0, jac_sparsity=pb.sparsity(), loss="huber", f_scale=HUBER_K * sigma_px,
+                        x_scale="jac", method="trf", max_nfev=max_nfev, ftol=TOL, xtol=TOL, gtol=TOL)
+    R, T, X, L0, Ld = pb.unpack(res.x)
+    Xall = np.full_like(start.X, np.nan)
+    Xall[pb.pts] = X
+    r0, r1 = pb.residuals(x0)[:-1], res.fun[:-1]
+    return {"R": R, "T": T, "X": Xall, "converged": bool(res.status > 0), "iterations": int(res.nfev),
+            "rejected_points": start.rejected_points, "rejected_lines": start.rejected_lines,
+            "seconds": time.perf_counter() - t0, "sigma_px": sigma_px,
+            "median_residual_px": [float(np.median(np.abs(r0))), float(np.median(np.abs(r1)))],
+            "note": f"from Algorithm 1 (points); Huber at {HUBER_K} x {sigma_px:.3g} px; "
+                    f"{len(pb.pts)} points, {len(pb.lns)} lines; status {res.status}"}

@@ -1,0 +1,149 @@
+"""Algorithm 1 on measured tracks (numeric/real_factorization.py) and ``mvrank reconstruct``: exact recovery from
+noise-free tracks that miss views, with free lines and incidences; planted mismatches rejected; refusals in one
+line; the JSON document the README shows."""
+import json
+
+import numpy as np
+import pytest
+
+from mvrank.cli import main
+from numeric import real_factorization as rf
+from numeric import reconstruct as rc
+from numeric import synthetic_dataset as sd
+from numeric.paths import ROOT
+
+
+def _errors(ds, f):
+    Rt, Tt = rc.true_motion(ds, f.reference)
+    others = [v for v in range(ds.m) if v != f.reference]
+    return rc.rotation_error_deg(f.R[others], Rt[others]).max(), rc.direction_error_deg(f.T[others], Tt[others]).max()
+
+
+@pytest.mark.parametrize("reference", [0, 3])
+@pytest.mark.parametrize("lines", [False, True], ids=["points", "mixed"])
+def test_noise_free_tracks_with_missing_views_and_free_lines_recover_the_motion(reference, lines):
+    """6 views, 80 points each missing a view with probability 0.3, 10 free lines and 8 lines through points:
+    rotation and translation direction to 1e-9 degrees, from any reference view; the 8 incidences are found."""
+    ds = sd.sequence(seed=11, m=6, n_points=80, n_lines=10, n_on=8, missing=0.3)
+    assert (ds.point_tracks < 0).any()
+    f = rf.factorize(ds, reference=reference, use_lines=lines)
+    rot, tra = _errors(ds, f)
+    assert rot < 1e-9 and tra < 1e-9, (rot, tra)
+    assert f.converged and not f.rejected_points and not f.rejected_lines
+    assert f.incidences == (8 if lines else 0)
+
+
+def test_free_lines_carry_a_view_that_sees_too_few_points():
+    """View 5 sees only 4 of the points: points only cannot add it (6 features needed: one clear line), while the
+    free lines seen in it and two other views add it, and noise-free the motion is exact (incidence search off:
+    at 1.5 px a free line of this scene passes near a corner in every view, and a near-incidence is not exact)."""
+    ds = sd.sequence(seed=12, m=6, n_points=60, n_lines=15)
+    pt = ds.point_tracks.copy()
+    pt[np.flatnonzero(pt[:, 5] >= 0)[4:], 5] = -1
+    ds.point_tracks = pt
+    with pytest.raises(rf.ReconstructionError, match="view 5 sees 4 triangulated point tracks; adding it"):
+        rf.factorize(ds, use_lines=False)
+    f = rf.factorize(ds, use_lines=True, incidence_px=None)
+    assert max(_errors(ds, f)) < 1e-9
+
+
+def test_incidences_found_in_the_data_agree_with_the_direct_search():
+    obs = rf.Observations.of(sd.sequence(seed=13, m=4, n_points=40, n_lines=6, n_on=5, sigma_px=0.2))
+    fast, slow = rf.find_incidences_fast(obs), rf.find_incidences(obs)
+    assert fast == slow and {j for j, _ in fast} >= set(range(5))
+
+
+@pytest.mark.parametrize("seed", [1, 3, 4])
+def test_planted_mismatches_are_rejected_and_do_not_move_the_motion(seed):
+    """0.5 px noise, 5 tracks with one observation moved by 30-60 px: every planted track is rejected, and the
+    motion differs from the one computed without the mismatches (same noise) by less than 0.2 degrees, a quarter
+    of the noise-driven error itself (0.45-0.68 degrees; measured 0.08-0.15 difference)."""
+    clean = sd.sequence(seed=seed, m=6, n_points=80, sigma_px=0.5, missing=0.3)
+    dirty = sd.sequence(seed=seed, m=6, n_points=80, sigma_px=0.5, missing=0.3, outliers=5)
+    planted = json.loads(dirty.notes[-1].split(": ")[1])
+    a, b = rf.factorize(clean, use_lines=False), rf.factorize(dirty, use_lines=False)
+    assert set(planted) <= set(b.rejected_points), (planted, b.rejected_points)
+    assert rc.rotation_error_deg(a.R, b.R).max() < 0.2
+    assert max(_errors(clean, a)) > 0.2          # the comparison is not between two exact answers
+
+
+def test_refusals_are_one_clear_line(tmp_path):
+    few = sd.sequence(seed=14, m=3, n_points=7, n_lines=0)
+    with pytest.raises(rf.ReconstructionError, match="share 7 point tracks; the eight-point start needs 8"):
+        rf.factorize(few)
+    lonely = sd.sequence(seed=15, m=4, n_points=40, n_lines=0)
+    pt = lonely.point_tracks.copy()
+    pt[:, 3] = -1
+    lonely.point_tracks = pt
+    with pytest.raises(rf.ReconstructionError, match="view 3 sees 0 triangulated point tracks; adding it"):
+        rf.factorize(lonely, use_lines=False)
+    still = sd.sequence(seed=16, m=3, n_points=40, n_lines=0)
+    c0 = still.cameras[0]
+    R = np.array([[np.cos(0.1), 0, np.sin(0.1)], [0, 1, 0], [-np.sin(0.1), 0, np.cos(0.1)]]) @ c0.R
+    from numeric.dataset import ViewCamera
+    still.cameras[1] = ViewCamera(c0.K, R, R @ c0.R.T @ c0.t)        # the same centre: a rotation only
+    still.corners[1] = sd._project(still.cameras[1], still.points3d)[np.argsort(still.point_tracks[:, 1])]
+    with pytest.raises(rf.ReconstructionError, match="rotation only"):
+        rf.factorize(still, use_lines=False)
+    assert main(["reconstruct", str(tmp_path / "none")]) == 2
+
+
+def test_rotation_error_is_stable_far_below_the_arccos_floor():
+    """A rotation by 1e-8 degrees is measured as 1e-8 degrees (relative 1e-6), where the arccos form gives 0 or
+    about 1e-6; the similarity alignment undoes a similarity exactly."""
+    t = np.radians(1e-8)
+    R = np.array([[np.cos(t), -np.sin(t), 0], [np.sin(t), np.cos(t), 0], [0, 0, 1]])
+    assert rc.rotation_error_deg(R[None], np.eye(3)[None])[0] == pytest.approx(1e-8, rel=1e-6)
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(20, 3))
+    Q = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    Q *= np.sign(np.linalg.det(Q))
+    assert rc.similarity_residuals(A, 2.5 * A @ Q.T + [1, 2, 3]).max() < 1e-12
+
+
+def test_reconstruct_json_has_the_documented_fields(capsys):
+    """Merton College I, every method: the fields of the issue's JSON, R a rotation, the reference view the
+    identity, and Algorithm 1 (points) within 0.05 degrees of the dataset's rotations (measured 0.013 median)."""
+    assert main(["reconstruct", str(ROOT / "data" / "vgg" / "merton-college-1"), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["dataset"] == "merton-college-1" and [m["method"] for m in doc["methods"]] == list(rc.METHODS)
+    for m in doc["methods"]:
+        assert {"method", "reference_view", "views", "converged", "iterations", "rejected_tracks", "seconds"} <= set(m)
+        assert m["reference_view"] == 0 and [v["view"] for v in m["views"]] == [0, 1, 2]
+        for v in m["views"]:
+            R = np.array(v["R"])
+            assert np.abs(R @ R.T - np.eye(3)).max() < 1e-9 and len(v["T"]) == 3
+        assert np.allclose(m["views"][0]["R"], np.eye(3)) and np.allclose(m["views"][0]["T"], 0)
+    points = next(m for m in doc["methods"] if m["method"] == "points")
+    assert points["converged"] and points["errors"]["max_rotation_deg"] < 0.05
+
+
+def test_committed_table_is_what_the_code_computes():
+    """docs/reconstruct/reconstruct.json (``python tools/reconstruct_table.py``) against a fresh run on Merton
+    College I: iterations, rejections and convergence exactly, errors to 1e-6 relative (seconds are not compared)."""
+    doc = json.loads((ROOT / "docs" / "reconstruct" / "reconstruct.json").read_text())
+    committed = next(d for d in doc["datasets"] if d["dataset"] == "merton-college-1")
+    from numeric.readers import read_dataset
+    fresh = rc.reconstruct(read_dataset(ROOT / "data" / "vgg" / "merton-college-1"))
+    for a, b in zip(committed["methods"], fresh["methods"]):
+        assert (a["method"], a["iterations"], a["rejected_tracks"], a["converged"]) == \
+            (b["method"], b["iterations"], b["rejected_tracks"], b["converged"])
+        for key in ("median_rotation_deg", "max_rotation_deg", "median_translation_deg"):
+            assert b["errors"][key] == pytest.approx(a["errors"][key], rel=1e-6), (a["method"], key)
+
+
+def test_bundle_adjustment_lowers_the_pixel_cost_and_the_motion_error_of_its_start():
+    """A synthetic sequence at 0.5 px (5 views, 60 points, 8 free lines): bundle adjustment from Algorithm 1 (points)
+    lowers the median pixel residual and the largest rotation error against the truth; one evaluation is not
+    'converged'."""
+    from numeric.real_bundle import bundle_adjust
+    ds = sd.sequence(seed=21, m=5, n_points=60, n_lines=8, sigma_px=0.5, missing=0.2)
+    obs = rf.Observations.of(ds)
+    f = rf.factorize(ds, use_lines=False, obs=obs)
+    f.line_points, f.line_directions, f.rejected_lines = rf.lines_for_motion(obs, f.R, f.T, 0)
+    ba = bundle_adjust(ds, f, 0.5, obs)
+    before, after = ba["median_residual_px"]
+    Rt = rc.true_motion(ds, 0)[0]
+    assert after < before
+    assert rc.rotation_error_deg(ba["R"][1:], Rt[1:]).max() < rc.rotation_error_deg(f.R[1:], Rt[1:]).max()
+    assert not bundle_adjust(ds, f, 0.5, obs, max_nfev=1)["converged"]

@@ -1,0 +1,59 @@
+"""The committed table docs/reconstruct/: every method of ``mvrank reconstruct`` on the three VGG sequences,
+reference view 0, with the errors against the sequences' cameras and the run's seconds.
+
+    python tools/reconstruct_table.py            # rewrites docs/reconstruct/reconstruct.{md,json}
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from mvrank.output import strict_json, write_atomically  # noqa: E402
+from numeric import reconstruct as rc  # noqa: E402
+from numeric.readers import read_dataset  # noqa: E402
+
+SEQUENCES = ("model-house", "corridor", "merton-college-1")
+COMMAND = "python tools/reconstruct_table.py"
+
+
+def compute() -> dict:
+    t0 = time.perf_counter()
+    docs = [rc.reconstruct(read_dataset(ROOT / "data" / "vgg" / s)) for s in SEQUENCES]
+    return {"command": COMMAND, "reference_view": 0, "datasets": docs, "seconds": time.perf_counter() - t0}
+
+
+def to_markdown(doc: dict) -> str:
+    out = ["# Motion from real features: the VGG sequences", "",
+           f"`{doc['command']}` (reference view 0; {doc['seconds']:.0f} s for the whole table on this machine). "
+           "Errors against the cameras decomposed from each sequence's `P`: rotation (degrees, median and largest "
+           "over the views other than the reference), translation direction (degrees, median), structure (median "
+           "distance after a similarity alignment to the sequence's 3-D points, percent of their RMS radius).", "",
+           "| sequence | method | rotation median | rotation max | translation median | structure % | iterations | "
+           "converged | rejected tracks | seconds |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for d in doc["datasets"]:
+        for m in d["methods"]:
+            e = m["errors"]
+            st = "-" if e["structure_pct"] is None else f"{e['structure_pct']:.2f}"
+            miss = f" ({e['views_without_estimate']} view without estimate)" if e["views_without_estimate"] else ""
+            out.append(f"| {d['dataset']} | {m['method']}{miss} | {e['median_rotation_deg']:.3f} | "
+                       f"{e['max_rotation_deg']:.3f} | {e['median_translation_deg']:.2f} | {st} | {m['iterations']} | "
+                       f"{'yes' if m['converged'] else 'no'} | {m['rejected_tracks']} | {m['seconds']:.1f} |")
+    return "\n".join(out) + "\n"
+
+
+def main() -> int:
+    doc = compute()
+    out = ROOT / "docs" / "reconstruct"
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomically({out / "reconstruct.json": strict_json(doc, indent=1) + "\n",
+                      out / "reconstruct.md": to_markdown(doc)})
+    print(f"wrote {out / 'reconstruct.md'} in {doc['seconds']:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
