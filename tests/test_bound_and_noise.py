@@ -28,6 +28,7 @@ def _errors(res, alpha_true) -> dict:
     return {k: float(v[0]) for k, v in e.items()}
 
 
+@pytest.mark.slow
 def test_the_bound_is_the_spread_of_an_efficient_estimator():
     """Maximum likelihood (bundle adjustment started at the truth) on 300 noisy observations at 1 px, where the
     problem is linear to first order: its RMS error in every measure is the Cramer-Rao RMS to within the sampling
