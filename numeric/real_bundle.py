@@ -10,11 +10,14 @@ of the pixel residuals:
   line through the projections of ``L0`` and of the point at infinity ``[Ld; 0]``);
 
 with the Huber loss at ``HUBER_K`` x ``sigma_px`` (``sigma_px`` the dataset check's noise estimate,
-:func:`numeric.track_check.check_dataset`). Converged: scipy's tolerances (``TOL`` on the cost, the step and the
-gradient) met within ``MAX_NFEV`` evaluations.
-The gauge is the reference view (``R = I``, ``T = 0``, not parameters) and the scale: one extra residual ties
-``|T_s|`` of the view ``s`` farthest from the reference to its starting value. ``scipy.optimize.least_squares``
-(trust region reflective, finite differences over the Jacobian's sparsity pattern).
+:func:`numeric.track_check.check_dataset`). The gauge is the reference view (``R = I``, ``T = 0``, not parameters)
+and the scale: ``|T_s|`` of the view ``s`` farthest from the reference keeps its starting value.
+
+Solvers: ``"schur"`` (default), Levenberg-Marquardt with the Schur complement on the cameras
+(:mod:`numeric.schur_lm`; converged when an iteration lowers the cost by less than 1e-10 relative, or no damped step
+lowers it), at most ``max_nfev`` iterations; ``"scipy"``, ``scipy.optimize.least_squares`` (trust region
+reflective, finite differences over the Jacobian's sparsity pattern, the scale tied by one extra residual;
+converged when its tolerances ``TOL`` are met within ``max_nfev`` evaluations), kept as the measured comparison.
 """
 from __future__ import annotations
 
@@ -26,29 +29,11 @@ from scipy.sparse import lil_matrix
 
 from .dataset import Dataset
 from .real_factorization import Factorization, Observations
+from .schur_lm import _basis as _normal_basis, _rodrigues
 
 MAX_NFEV = 200
 HUBER_K = 1.345          # the Huber threshold in sigmas (95 % efficiency at Gaussian noise)
 TOL = 1e-10
-
-
-def _rodrigues(w: np.ndarray) -> np.ndarray:
-    """exp(hat(w)) for a stack (k, 3)."""
-    t = np.linalg.norm(w, axis=1)
-    k = np.where(t[:, None] > 0, w / np.where(t > 0, t, 1)[:, None], 0)
-    K = np.zeros((len(w), 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
-    K = K - np.swapaxes(K, 1, 2)
-    s, c = np.sin(t)[:, None, None], np.cos(t)[:, None, None]
-    return np.eye(3) + s * K + (1 - c) * K @ K
-
-
-def _normal_basis(d: np.ndarray) -> np.ndarray:
-    """Two unit vectors normal to each row of ``d`` (k, 3) and to each other: (k, 2, 3)."""
-    a = np.where(np.abs(d[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]])
-    e1 = np.cross(d, a)
-    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return np.stack([e1, np.cross(d, e1)], 1)
 
 
 class _Problem:
@@ -131,13 +116,16 @@ class _Problem:
 
 
 def bundle_adjust(ds: Dataset, start: Factorization, sigma_px: float, obs: Observations | None = None,
-                  use_lines: bool = True, max_nfev: int = MAX_NFEV) -> dict:
-    """Bundle adjustment from ``start`` (its kept tracks); the result in the reference view's frame."""
+                  use_lines: bool = True, max_nfev: int = MAX_NFEV, solver: str = "schur") -> dict:
+    """Bundle adjustment from ``start`` (its kept tracks); the result in the reference view's frame. ``solver``:
+    ``"schur"`` (:mod:`numeric.schur_lm`, ``max_nfev`` its iterations) or ``"scipy"`` (``least_squares``)."""
     t0 = time.perf_counter()
     obs = obs or Observations.of(ds)
     if not use_lines:
         obs = Observations(obs.m, obs.K, obs.points, obs.pixels, [], [])
     pb = _Problem(ds, start, obs)
+    if solver == "schur":
+        return _schur(pb, start, sigma_px, max_nfev, t0)
     x0 = np.zeros(pb.nc + pb.np_ + pb.nl)
     res = least_squares(pb.residuals, x0, jac_sparsity=pb.sparsity(), loss="huber", f_scale=HUBER_K * sigma_px,
                         x_scale="jac", method="trf", max_nfev=max_nfev, ftol=TOL, xtol=TOL, gtol=TOL)
@@ -151,3 +139,21 @@ def bundle_adjust(ds: Dataset, start: Factorization, sigma_px: float, obs: Obser
             "median_residual_px": [float(np.median(np.abs(r0))), float(np.median(np.abs(r1)))],
             "note": f"from Algorithm 1 (points); Huber at {HUBER_K} x {sigma_px:.3g} px; "
                     f"{len(pb.pts)} points, {len(pb.lns)} lines; status {res.status}"}
+
+
+def _schur(pb: _Problem, start: Factorization, sigma_px: float, max_iter: int, t0: float) -> dict:
+    from . import schur_lm
+    st = schur_lm.State(pb.R0.copy(), pb.T0.copy(), pb.X0.copy(), pb.L0.copy(), pb.Ld.copy())
+    obs = {"pv": pb.pv, "pj": pb.pj, "pu": pb.pu, "lv": pb.lv, "lk": pb.lk, "ls": pb.ls, "K": pb.K}
+    r0 = np.abs(schur_lm.point_residuals(st.R[pb.pv], st.T[pb.pv], pb.K[pb.pv], st.X[pb.pj], pb.pu))
+    st, iters, converged, costs = schur_lm.solve(st, obs, pb.ref, pb.scale_view, HUBER_K * sigma_px, max_iter)
+    r1 = np.abs(schur_lm.point_residuals(st.R[pb.pv], st.T[pb.pv], pb.K[pb.pv], st.X[pb.pj], pb.pu))
+    Xall = np.full_like(start.X, np.nan)
+    Xall[pb.pts] = st.X
+    return {"R": st.R, "T": st.T, "X": Xall, "converged": bool(converged), "iterations": int(iters),
+            "rejected_points": start.rejected_points, "rejected_lines": start.rejected_lines,
+            "seconds": time.perf_counter() - t0, "sigma_px": sigma_px,
+            "median_residual_px": [float(np.median(r0)), float(np.median(r1))],
+            "cost": [costs[0], costs[-1]],
+            "note": f"from Algorithm 1 (points); Huber at {HUBER_K} x {sigma_px:.3g} px; {len(pb.pts)} points, "
+                    f"{len(pb.lns)} lines; Levenberg-Marquardt with the Schur complement"}

@@ -74,13 +74,25 @@ def eight_point_pairs(ds: Dataset, reference: int, obs: rf.Observations) -> dict
             "rejected_lines": [], "seconds": time.perf_counter() - t0, "note": note, "without_estimate": missing}
 
 
-def run_method(ds: Dataset, method: str, reference: int, obs: rf.Observations | None = None) -> dict:
+def run_method(ds: Dataset, method: str, reference: int, obs: rf.Observations | None = None,
+               runs: dict | None = None) -> dict:
+    """One method; ``runs`` keeps Algorithm 1's runs, so bundle adjustment starts from the points run without
+    repeating it (its seconds then count the start once, in the points row)."""
     obs = obs or rf.Observations.of(ds)
+    runs = {} if runs is None else runs
     if method == "eight-point":
         return eight_point_pairs(ds, reference, obs)
-    f = rf.factorize(ds, reference, use_lines=(method == "mixed"), obs=obs)
+    lines = method == "mixed"
+    reused = lines in runs
+    if not reused:
+        runs[lines] = rf.factorize(ds, reference, use_lines=lines, obs=obs)
+    f = runs[lines]
     if method == "bundle-adjustment":
-        return _bundle(ds, f, obs)
+        import copy
+        out = _bundle(ds, copy.copy(f), obs)
+        if not reused:
+            out["seconds"] += f.seconds
+        return out
     return {"R": f.R, "T": f.T, "X": f.X, "converged": f.converged, "iterations": f.iterations,
             "final_change": f.final_change, "rejected_points": f.rejected_points, "rejected_lines": f.rejected_lines,
             "incidences": f.incidences, "sigma_px": f.sigma_px, "start_pair": list(f.start_pair),
@@ -96,7 +108,6 @@ def _bundle(ds: Dataset, f: rf.Factorization, obs: rf.Observations) -> dict:
     f.line_points, f.line_directions, f.rejected_lines = L0, Ld, rejected
     sigma = check_dataset(ds)["summary"]["points"]["sigma_px"]
     out = bundle_adjust(ds, f, sigma, obs)
-    out["seconds"] += f.seconds
     out["start_iterations"] = f.iterations
     return out
 
@@ -129,11 +140,11 @@ def reconstruct(ds: Dataset, methods=METHODS, reference: int = 0, progress=None)
     if not 0 <= reference < ds.m:
         raise rf.ReconstructionError(f"--reference {reference}: the dataset has views 0..{ds.m - 1}")
     obs = rf.Observations.of(ds)
-    out = []
+    out, runs = [], {}
     for m in methods:
         if progress:
             progress(f"{ds.name}: {m} ...")
-        res = run_method(ds, m, reference, obs)
+        res = run_method(ds, m, reference, obs, runs)
         err = errors(ds, res, reference)
         rec = {"method": m, "reference_view": reference,
                "views": [{"view": v, "R": res["R"][v].tolist(), "T": res["T"][v].tolist()} for v in range(ds.m)
@@ -143,7 +154,7 @@ def reconstruct(ds: Dataset, methods=METHODS, reference: int = 0, progress=None)
                "rejected_point_tracks": res["rejected_points"], "rejected_line_tracks": res["rejected_lines"],
                "seconds": res["seconds"], "errors": err}
         for k in ("final_change", "incidences", "sigma_px", "start_pair", "note", "without_estimate",
-                  "median_residual_px", "start_iterations"):
+                  "median_residual_px", "start_iterations", "cost"):
             if k in res:
                 rec[k] = res[k]
         out.append(rec)

@@ -132,18 +132,40 @@ def test_committed_table_is_what_the_code_computes():
             assert b["errors"][key] == pytest.approx(a["errors"][key], rel=1e-6), (a["method"], key)
 
 
-def test_bundle_adjustment_lowers_the_pixel_cost_and_the_motion_error_of_its_start():
-    """A synthetic sequence at 0.5 px (5 views, 60 points, 8 free lines): bundle adjustment from Algorithm 1 (points)
-    lowers the median pixel residual and the largest rotation error against the truth; one evaluation is not
-    'converged'."""
-    from numeric.real_bundle import bundle_adjust
-    ds = sd.sequence(seed=21, m=5, n_points=60, n_lines=8, sigma_px=0.5, missing=0.2)
+def _ba_start(seed=21):
+    ds = sd.sequence(seed=seed, m=5, n_points=60, n_lines=8, sigma_px=0.5, missing=0.2)
     obs = rf.Observations.of(ds)
     f = rf.factorize(ds, use_lines=False, obs=obs)
     f.line_points, f.line_directions, f.rejected_lines = rf.lines_for_motion(obs, f.R, f.T, 0)
+    return ds, obs, f
+
+
+def test_bundle_adjustment_lowers_the_cost_and_the_motion_error_of_its_start():
+    """A synthetic sequence at 0.5 px (5 views, 60 points, 8 free lines): bundle adjustment (Schur-complement LM)
+    from Algorithm 1 (points) converges, lowers the robust cost and the largest rotation error against the truth
+    (measured 0.69 -> 0.24 deg); scipy's least_squares on the same problem has not converged in 200 evaluations
+    (0.44 deg); one iteration is not 'converged'."""
+    from numeric.real_bundle import bundle_adjust
+    ds, obs, f = _ba_start()
     ba = bundle_adjust(ds, f, 0.5, obs)
-    before, after = ba["median_residual_px"]
     Rt = rc.true_motion(ds, 0)[0]
-    assert after < before
+    assert ba["converged"] and ba["cost"][1] < ba["cost"][0]
     assert rc.rotation_error_deg(ba["R"][1:], Rt[1:]).max() < rc.rotation_error_deg(f.R[1:], Rt[1:]).max()
     assert not bundle_adjust(ds, f, 0.5, obs, max_nfev=1)["converged"]
+
+
+def test_bundle_adjustment_from_the_truth_reaches_the_same_minimum():
+    """The start does not decide the answer: from the true cameras, points and lines (scaled to the start's gauge)
+    the adjustment ends at the cost and motion it reaches from Algorithm 1 (1e-6 relative, 1e-4 degrees)."""
+    from numeric.real_bundle import bundle_adjust
+    ds, obs, f = _ba_start()
+    a = bundle_adjust(ds, f, 0.5, obs)
+    Rt, Tt = rc.true_motion(ds, 0)
+    s = np.linalg.norm(f.T[1]) / np.linalg.norm(Tt[1])
+    truth = rf.Factorization(0, (0, 1), Rt, Tt * s, ds.points3d @ ds.cameras[0].R.T * s + ds.cameras[0].t * s,
+                             np.zeros((0, 3)), np.zeros((0, 3)), 0, 0.0, True, f.rejected_points, f.rejected_lines, 0,
+                             0.5)
+    truth.line_points, truth.line_directions, _ = rf.lines_for_motion(obs, Rt, Tt * s, 0)
+    b = bundle_adjust(ds, truth, 0.5, obs)
+    assert b["converged"] and b["cost"][1] == pytest.approx(a["cost"][1], rel=1e-6)
+    assert rc.rotation_error_deg(a["R"], b["R"]).max() < 1e-4
