@@ -342,8 +342,15 @@ def cmd_reconstruct(args) -> int:
         doc = rc.reconstruct(ds, methods, args.reference, None if args.json else _progress)
     except ReconstructionError as e:
         raise UsageError(f"{args.dataset}: {e}") from None
-    sys.stdout.write(strict_json(doc) + "\n" if args.json else rc.render(doc))
+    sys.stdout.write(_numbers_on_one_line(strict_json(doc, indent=1)) + "\n" if args.json else rc.render(doc))
     return 0
+
+
+def _numbers_on_one_line(text: str) -> str:
+    """Indented JSON with every list of numbers (a row of R, a T) written on one line (still the same JSON)."""
+    import re
+    return re.sub(r"\[\s*(-?[0-9][-+0-9.eE]*(?:,\s*-?[0-9][-+0-9.eE]*)*)\s*\]",
+                  lambda m: "[" + ", ".join(x.strip() for x in m.group(1).split(",")) + "]", text)
 
 
 def cmd_precision(args) -> int:

@@ -134,9 +134,10 @@ TOUR = {
     "simulate": (["simulate", "--trials", "5", "--levels", "2", "--methods", "eight-point,points,mixed", "--out",
                   "{tmp}"], None),
     "precision": (["precision", "--max-k", "16", "--out", "{tmp}"], None),
+    "reconstruct": (["reconstruct", "data/vgg/merton-college-1", "--method", "points", "--json"], 62),
 }
 # name -> (file the command writes, lines shown, the line the excerpt starts at)
-TOUR_DROP = ("checked in ",)   # wall time: the one line of a check's output that differs between runs
+TOUR_DROP = ("checked in ", '"seconds":')   # wall times: the lines that differ between runs
 TOUR_FILES = {"verify": ("ledger.md", 13, "## C30"), "simulate": ("simulation.md", 12, None),
               "precision": ("precision.md", 10, None)}
 
@@ -157,7 +158,7 @@ def tour_excerpt(name: str) -> str:
                 text = text[text.index(start):]
         else:
             text = res.stdout
-    head = [ln for ln in text.splitlines() if not ln.startswith(TOUR_DROP)][:lines]
+    head = [ln for ln in text.splitlines() if not ln.lstrip().startswith(TOUR_DROP)][:lines]
     return "    $ mvrank " + " ".join(a if a != tmp else "DIR" for a in argv).replace(tmp, "DIR") + "\n" + \
         "\n".join(("    " + ln).rstrip() for ln in head) + "\n    ...\n"
 
