@@ -342,8 +342,21 @@ def cmd_reconstruct(args) -> int:
         doc = rc.reconstruct(ds, methods, args.reference, None if args.json else _progress)
     except ReconstructionError as e:
         raise UsageError(f"{args.dataset}: {e}") from None
-    sys.stdout.write(_numbers_on_one_line(strict_json(doc, indent=1)) + "\n" if args.json else rc.render(doc))
+    text = _numbers_on_one_line(strict_json(_significant(doc, 12), indent=1))
+    sys.stdout.write(text + "\n" if args.json else rc.render(doc))
     return 0
+
+
+def _significant(obj, digits: int):
+    """Every float rounded to ``digits`` significant digits (the digits below move with the BLAS's summation
+    order; 12 keep rotations to 1e-10 degrees)."""
+    if isinstance(obj, float):
+        return float(f"{obj:.{digits}g}")
+    if isinstance(obj, dict):
+        return {k: _significant(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_significant(v, digits) for v in obj]
+    return obj
 
 
 def _numbers_on_one_line(text: str) -> str:

@@ -38,16 +38,22 @@ def direction_error_deg(T: np.ndarray, Tt: np.ndarray) -> np.ndarray:
     return np.degrees(np.arctan2(np.linalg.norm(np.cross(T, Tt), axis=-1), np.sum(T * Tt, -1)))
 
 
-def similarity_residuals(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Distances ``|s Q a + c - b|`` after the least-squares similarity taking the points ``A`` onto ``B``
-    (Umeyama 1991, with the reflection excluded)."""
+def similarity(A: np.ndarray, B: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(s, Q, c)`` of the least-squares similarity ``b ~ s Q a + c`` taking the points ``A`` onto ``B`` (Umeyama
+    1991, with the reflection excluded)."""
     ma, mb = A.mean(0), B.mean(0)
     a, b = A - ma, B - mb
     U, S, Vt = np.linalg.svd(b.T @ a / len(A))
     D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
     Q = U @ D @ Vt
     s = np.trace(np.diag(S) @ D) / np.mean(np.sum(a * a, 1))
-    return np.linalg.norm(s * a @ Q.T - b, axis=1)
+    return float(s), Q, mb - s * Q @ ma
+
+
+def similarity_residuals(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Distances ``|s Q a + c - b|`` after :func:`similarity`."""
+    s, Q, c = similarity(A, B)
+    return np.linalg.norm(s * A @ Q.T + c - B, axis=1)
 
 
 def true_motion(ds: Dataset, reference: int) -> tuple[np.ndarray, np.ndarray]:
@@ -166,12 +172,12 @@ def render(doc: dict) -> str:
     """The terminal table: one row per method."""
     lines = [f"{doc['dataset']}: {doc['views']} views, {doc['point_tracks']} point tracks, {doc['line_tracks']} line "
              f"tracks; errors against the dataset's cameras (degrees; structure: median distance / RMS radius)",
-             f"{'method':<12} {'rot med':>8} {'rot max':>8} {'T dir med':>9} {'struct %':>8} {'iter':>5} "
+             f"{'method':<17} {'rot med':>8} {'rot max':>8} {'T dir med':>9} {'struct %':>8} {'iter':>5} "
              f"{'conv':>5} {'rejected':>8} {'s':>6}  note"]
     for r in doc["methods"]:
         e = r["errors"]
         st = "-" if e["structure_pct"] is None else f"{e['structure_pct']:.2f}"
-        lines.append(f"{r['method']:<12} {e['median_rotation_deg']:>8.3f} {e['max_rotation_deg']:>8.3f} "
+        lines.append(f"{r['method']:<17} {e['median_rotation_deg']:>8.3f} {e['max_rotation_deg']:>8.3f} "
                      f"{e['median_translation_deg']:>9.2f} {st:>8} {r['iterations']:>5} "
                      f"{'yes' if r['converged'] else 'no':>5} {r['rejected_tracks']:>8} {r['seconds']:>6.1f}  "
                      + (f"{e['views_without_estimate']} view(s) without estimate" if e["views_without_estimate"] else ""))

@@ -218,3 +218,59 @@ assert np.median(err_rank) < 2 and err_rank[n] < 2
 # %%
 ledger = {c["id"]: c for c in json.loads((DOCS / "ledger" / "ledger.json").read_text())["claims"]}
 print("C29", ledger["C29"]["verdict"] + ":", ledger["C29"]["finding"][ledger["C29"]["finding"].index("On real"):])
+
+# %% [markdown]
+# ## Motion and structure from the real features (Section 6 on a real sequence)
+#
+# The paper's factorization "can be easily generalized to any other objects and arbitrarily many views". Here it
+# meets the house: Algorithm 1 with points (`numeric/real_factorization.py`: tracks that miss views, a robust
+# eight-point start on the pair of views sharing most tracks, the other views added by the rank condition, gross
+# mismatches trimmed), then bundle adjustment from it (`numeric/real_bundle.py`), against the cameras of the
+# dataset's own reconstruction. Rotation errors are in degrees; the picture is a view from above (the reference
+# view's x and z axes), the recovered structure and cameras mapped into the dataset's frame by the similarity that
+# best aligns the recovered points with the dataset's 3-D points.
+
+# %%
+from numeric import reconstruct as rc
+
+obs, runs, results = None, {}, {}
+from numeric.real_factorization import Observations
+obs = Observations.of(ds)
+for name in ("eight-point", "points", "bundle-adjustment"):
+    results[name] = rc.run_method(ds, name, 0, obs, runs)    # bundle adjustment starts from the points run
+    e = rc.errors(ds, results[name], 0)
+    print(f"{name:>17}: rotation error median {e['median_rotation_deg']:.3f} deg, max {e['max_rotation_deg']:.3f}; "
+          f"translation direction median {e['median_translation_deg']:.2f} deg"
+          + (f"; {e['views_without_estimate']} view without estimate" if e["views_without_estimate"] else ""))
+ref_cam = ds.cameras[0]
+truth_X = ds.points3d @ ref_cam.R.T + ref_cam.t                       # the dataset's points, reference frame
+true_R, true_T = rc.true_motion(ds, 0)
+true_c = np.array([-R.T @ T for R, T in zip(true_R, true_T)])
+fig, axes = plt.subplots(1, 2, figsize=(11, 5.2), sharey=True)
+for ax, name in zip(axes, ("points", "bundle-adjustment")):
+    run = results[name]
+    keep = np.isfinite(run["X"][:, 0])
+    keep[run["rejected_points"]] = False
+    s, Q, c = rc.similarity(run["X"][keep], truth_X[keep])
+    X = s * run["X"][keep] @ Q.T + c
+    centres = np.array([s * Q @ (-R.T @ T) + c for R, T in zip(run["R"], run["T"])])
+    ax.plot(truth_X[keep, 0], truth_X[keep, 2], "o", color="silver", ms=5, label="dataset's 3-D points")
+    ax.plot(X[:, 0], X[:, 2], ".", color="tab:blue", ms=2, label="recovered points")
+    ax.plot(true_c[:, 0], true_c[:, 2], "o", mfc="none", color="black", ms=9, label="dataset's camera centres")
+    ax.plot(centres[:, 0], centres[:, 2], "x", color="tab:red", ms=8, mew=2, label="recovered camera centres")
+    e = rc.errors(ds, run, 0)
+    ax.set_title(f"{name}: rotation error median {e['median_rotation_deg']:.3f} deg, "
+                 f"max {e['max_rotation_deg']:.3f}", fontsize=10)
+    ax.set_xlabel("x (reference frame)")
+    ax.set_aspect("equal")
+axes[0].set_ylabel("z (reference frame)")
+axes[1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1))
+plt.tight_layout()
+plt.show()
+assert rc.errors(ds, results["bundle-adjustment"], 0)["median_rotation_deg"] < 0.05
+
+# %% [markdown]
+# On this sequence Algorithm 1 with points is better than the pairwise eight-point algorithm (which cannot even
+# estimate one view: it shares 7 tracks with view 0) and bundle adjustment brings the rotations within 0.05 degrees
+# of the dataset's. The table for all three sequences, with where Algorithm 1 and its mixed variant fall short and
+# why, is `docs/reconstruct/reconstruct.md`.
