@@ -23,7 +23,12 @@ def test_every_source_has_a_committed_notebook():
         assert (nbtools.OUT / f"{src.stem}.ipynb").exists(), f"run python tools/notebooks.py for {src.stem}"
 
 
-@pytest.mark.parametrize("src", SOURCES, ids=lambda p: p.stem)
+# the notebooks that take longest (seconds on 2 quiet cores, measured with --durations) run in the full run only
+SLOW_NOTEBOOKS = {"05_universal": 28}
+
+
+@pytest.mark.parametrize("src", [pytest.param(p, id=p.stem, marks=[pytest.mark.slow] if p.stem in SLOW_NOTEBOOKS
+                                              else []) for p in SOURCES])
 def test_notebook_runs_in_jupyter_and_its_committed_outputs_are_current(src, tmp_path):
     committed = nbformat.read(nbtools.OUT / f"{src.stem}.ipynb", as_version=4)
     assert [c.source for c in committed.cells] == [c.source for c in nbtools.build(src).cells], \
