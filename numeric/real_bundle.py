@@ -29,7 +29,7 @@ from scipy.sparse import lil_matrix
 
 from .dataset import Dataset
 from .real_factorization import Factorization, Observations
-from .schur_lm import _basis as _normal_basis, _rodrigues
+from .schur_lm import _basis as _normal_basis, _rodrigues, line_residuals, point_residuals
 
 MAX_NFEV = 200
 HUBER_K = 1.345          # the Huber threshold in sigmas (95 % efficiency at Gaussian noise)
@@ -78,19 +78,10 @@ class _Problem:
 
     def residuals(self, x):
         R, T, X, L0, Ld = self.unpack(x)
-        Rv, Tv, Kv = R[self.pv], T[self.pv], self.K[self.pv]
-        q = np.einsum("nij,nj->ni", Kv, np.einsum("nij,nj->ni", Rv, X[self.pj]) + Tv)
-        rp = (q[:, :2] / q[:, 2:] - self.pu).ravel()
-        out = [rp]
+        out = [point_residuals(R[self.pv], T[self.pv], self.K[self.pv], X[self.pj], self.pu).ravel()]
         if len(self.lv):
-            Rl, Tl, Kl = R[self.lv], T[self.lv], self.K[self.lv]
-            a = np.einsum("nij,nj->ni", Kl, np.einsum("nij,nj->ni", Rl, L0[self.lk]) + Tl)
-            b = np.einsum("nij,nj->ni", Kl, np.einsum("nij,nj->ni", Rl, Ld[self.lk]))
-            lp = np.cross(a, b)
-            n = np.linalg.norm(lp[:, :2], axis=1)
-            e0 = np.sum(np.column_stack([self.ls[:, :2], np.ones(len(lp))]) * lp, 1) / n
-            e1 = np.sum(np.column_stack([self.ls[:, 2:4], np.ones(len(lp))]) * lp, 1) / n
-            out.append(np.column_stack([e0, e1]).ravel())
+            out.append(line_residuals(R[self.lv], T[self.lv], self.K[self.lv], L0[self.lk], Ld[self.lk],
+                                      self.ls).ravel())
         out.append([1e3 * (np.linalg.norm(T[self.scale_view]) / self.scale - 1)])
         return np.concatenate(out)
 

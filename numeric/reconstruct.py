@@ -21,21 +21,9 @@ import numpy as np
 
 from . import real_factorization as rf
 from .dataset import Dataset
+from .motion_errors import direction_error_deg, rotation_error_deg  # noqa: F401 (rc.rotation_error_deg)
 
 METHODS = ("eight-point", "points", "mixed", "bundle-adjustment")
-
-
-def rotation_error_deg(R: np.ndarray, Rt: np.ndarray) -> np.ndarray:
-    """Angles (degrees) of ``R_k Rt_k^T`` for stacks (k, 3, 3), from its skew part and trace."""
-    A = R @ np.swapaxes(Rt, -1, -2)
-    s = np.linalg.norm(np.stack([A[:, 2, 1] - A[:, 1, 2], A[:, 0, 2] - A[:, 2, 0], A[:, 1, 0] - A[:, 0, 1]], -1),
-                       axis=-1) / 2
-    return np.degrees(np.arctan2(s, (np.einsum("kii->k", A) - 1) / 2))
-
-
-def direction_error_deg(T: np.ndarray, Tt: np.ndarray) -> np.ndarray:
-    """Angles (degrees) between the rows of ``T`` and ``Tt``, as ``atan2(|T x Tt|, T . Tt)``."""
-    return np.degrees(np.arctan2(np.linalg.norm(np.cross(T, Tt), axis=-1), np.sum(T * Tt, -1)))
 
 
 def similarity(A: np.ndarray, B: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:

@@ -24,6 +24,7 @@ import time
 import numpy as np
 
 from . import batch, cubes, limits
+from .motion_errors import direction_error_deg, rotation_error_deg
 
 LEVELS_PX = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0)
 METHODS = ("eight-point", "points", "mixed")
@@ -35,28 +36,12 @@ def trial_rng(seed: int, px: float, trial: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([seed, int(round(1000 * px)), trial]))
 
 
-def _rotation_error(R, Rt):
-    """The angle of ``R Rt^T`` in degrees, as ``atan2(sin, cos)`` from its skew part and trace: the paper's
-    ``arccos((tr(R Rt^T) - 1) / 2)`` has a floor of about 1e-6 degrees in float64 (rounding of the cosine near 1)."""
-    A = R @ Rt.T
-    sin = np.linalg.norm(np.stack([A[:, 2, 1] - A[:, 1, 2], A[:, 0, 2] - A[:, 2, 0], A[:, 1, 0] - A[:, 0, 1]], -1),
-                         axis=-1) / 2
-    cos = (np.einsum("bii->b", A) - 1) / 2
-    return np.degrees(np.arctan2(sin, cos))
-
-
-def _angle(T, Tt):
-    """The angle between ``T`` and ``Tt`` in degrees, as ``atan2(|T x Tt|, T . Tt)`` (stable near 0 and 180)."""
-    return np.degrees(np.arctan2(np.linalg.norm(np.cross(T, Tt), axis=-1), T @ Tt))
-
-
-@np.errstate(over="ignore", invalid="ignore")
 def errors(R, T, alpha, truth, alpha_true) -> dict:
     """Per trial (arrays over the batch): the paper's error measures (a diverged estimate may give inf)."""
     out = {}
     for k, (Rt, Tt) in enumerate(truth):
-        out[f"rotation 1-{k + 2}"] = _rotation_error(R[:, k], Rt)
-        out[f"translation 1-{k + 2}"] = _angle(T[:, k], Tt)
+        out[f"rotation 1-{k + 2}"] = rotation_error_deg(R[:, k], Rt)
+        out[f"translation 1-{k + 2}"] = direction_error_deg(T[:, k], Tt)
     out["structure %"] = 100 * np.linalg.norm(alpha - alpha_true, axis=1) / np.linalg.norm(alpha_true)
     return out
 
@@ -152,13 +137,14 @@ def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cub
     R2, T2 = batch.eight_point(x1, P[:, 1])
     timing["eight-point"] = time.perf_counter() - t0
     lam = batch.depths_two_view(x1, P[:, 1], R2, T2)
-    out = {"eight-point": {"rotation 1-2": _rotation_error(R2, truth[0][0]), "translation 1-2": _angle(T2, truth[0][1]),
+    out = {"eight-point": {"rotation 1-2": rotation_error_deg(R2, truth[0][0]),
+                           "translation 1-2": direction_error_deg(T2, truth[0][1]),
                            "structure %": 100 * np.linalg.norm(lam / lam[:, :1] - alpha_true, axis=1)
                            / np.linalg.norm(alpha_true)}}
     for k in range(2, P.shape[1]):          # the baseline for every motion: the eight-point algorithm on views 1, k
         Rk, Tk = batch.eight_point(x1, P[:, k])
-        out["eight-point"][f"rotation 1-{k + 1}"] = _rotation_error(Rk, truth[k - 1][0])
-        out["eight-point"][f"translation 1-{k + 1}"] = _angle(Tk, truth[k - 1][1])
+        out["eight-point"][f"rotation 1-{k + 1}"] = rotation_error_deg(Rk, truth[k - 1][0])
+        out["eight-point"][f"translation 1-{k + 1}"] = direction_error_deg(Tk, truth[k - 1][1])
     for name, lines in (("points", None), ("mixed", L)):
         t0 = time.perf_counter()
         r = batch.algorithm1(P, lines, EPS, MAX_ITER, start=(R2, T2))

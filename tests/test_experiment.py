@@ -92,11 +92,11 @@ def test_rotation_and_direction_errors_are_accurate_near_zero():
     R0 = Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix()
     for angle in (1e-10, 1e-6, 0.3, 3.0):
         R = Rotation.from_rotvec(angle * np.array([0.6, 0.0, 0.8])).as_matrix() @ R0
-        got = simulation._rotation_error(R[None], R0)[0]
+        got = simulation.rotation_error_deg(R[None], R0)[0]
         assert got == pytest.approx(np.degrees(angle), rel=1e-6)
         T = np.array([1.0, 2.0, 2.0])
         Tt = Rotation.from_rotvec(angle * np.array([2.0, -1.0, 0.0]) / np.sqrt(5)).apply(T)   # an axis orthogonal to T
-        assert simulation._angle(Tt[None], T)[0] == pytest.approx(np.degrees(angle), rel=1e-6)
+        assert simulation.direction_error_deg(Tt[None], T)[0] == pytest.approx(np.degrees(angle), rel=1e-6)
     old = np.degrees(np.arccos(np.clip((np.trace(R0 @ R0.T @ Rotation.from_rotvec([1e-10, 0, 0]).as_matrix()) - 1) / 2,
                                        -1, 1)))
     assert abs(old - np.degrees(1e-10)) > 0.5 * np.degrees(1e-10)  # the arccos form reads 0 or ~1e-6 degrees

@@ -277,7 +277,7 @@ DECIDERS = (
     Mutant("S07", "numeric/simulation.py", "return lev * config.pixel, float(np.radians(config.line_noise_deg * lev / 5))",
            "return lev * config.pixel, float(config.line_noise_deg * lev / 5)", (EXPERIMENT,),
            "bundle adjustment's line weight in degrees for radians"),
-    Mutant("S08", "numeric/simulation.py", "    return np.degrees(np.arctan2(sin, cos))", "    return np.arctan2(sin, cos)",
+    Mutant("S08", "numeric/motion_errors.py", "    return np.degrees(np.arctan2(sin, cos))", "    return np.arctan2(sin, cos)",
            (EXPERIMENT,), "rotation errors in radians"),
     Mutant("S09", "numeric/simulation.py", 'd = np.asarray(level["points"][key]) - np.asarray(level["mixed"][key])',
            'd = np.asarray(level["mixed"][key]) - np.asarray(level["points"][key])', (EXPERIMENT,),
