@@ -14,8 +14,12 @@ first of the pair that shares the most point tracks) and is re-expressed in the 
   singular vectors of the smallest singular values of ``W_k`` with rows ``[l_i^T R_i, l_i^T T_i]`` (the rank-2
   condition on the lines' matrix, (13)); its rows in view ``i`` are ``[l_i^T (x) y^T, w l_i^T]`` for both ``Y``.
   A line enters the motion rows when at least three posed views see it (two views of a line constrain nothing).
-* Steps 2-3 as in the paper: ``[vec(R~_i); T~_i]`` the right singular vector of the smallest singular value of the
-  stacked rows, projected by (63)-(64). The scale is fixed by the median depth of the points seen in ``a`` (= 1).
+* Steps 2-3: ``[vec(R~_i); T~_i]`` the right singular vector of the smallest singular value of the stacked rows,
+  ``R_i`` by (63); then, departing from (64), ``T_i`` the least-squares solution of the same rows with ``R_i``
+  fixed (with line rows, (64)'s cube-root scale let the alternation drift: from the true motion with exact lines
+  and 0.5 px point noise, the largest view's rotation error went 0.11 -> 2.19 degrees over 40 iterations, against
+  0.11 -> 0.37 with this step). The scale
+  is fixed by the median depth of the points seen in ``a`` (= 1).
 * Start: the normalised eight-point algorithm on the pair ``(a, b)``; every other view enters by the rank condition
   (its rows from the points already triangulated), most-shared first.
 * Robustness: after the alternation converges, every track whose largest reprojection error exceeds
@@ -40,7 +44,6 @@ MIN_START = 8            # the eight-point algorithm
 START_SAMPLES = 300      # least-median-of-squares subsets of the start
 START_SEED = 1984
 MIN_RESECTION = 6        # 12 unknowns, two independent rows per point or line
-RESOLVE_T = True
 INCIDENCE_PX = 1.5       # a corner this close (pixels) to a segment, in every view that sees both, is on its line
 
 
@@ -277,9 +280,8 @@ class _Alternation:
         # the right singular vector of P for its smallest singular value, as the eigenvector of P^T P (12 x 12;
         # P has thousands of rows): accurate to eps * (sigma_1 / sigma_12)^2 relative, measured in the tests
         R, T = batch.project_motion(np.linalg.eigh(P.T @ P)[1][:, 0][None])
-        R, T = R[0], T[0]
-        if RESOLVE_T:
-            T = np.linalg.lstsq(P[:, 9:], -P[:, :9] @ R.reshape(9), rcond=None)[0]
+        R = R[0]
+        T = np.linalg.lstsq(P[:, 9:], -P[:, :9] @ R.reshape(9), rcond=None)[0]    # T for the projected R
         self.pose(v, R, T)
         return True
 
