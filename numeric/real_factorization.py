@@ -10,10 +10,12 @@ first of the pair that shares the most point tracks) and is re-expressed in the 
   ``D (R_i X + T_i) = 0`` over its views (the same rows, the depth freed). ``D`` is ``hat(x_i^j)`` and, for every
   line incident to the point in view ``i``, the row ``l_i^T`` (the blocks of (60)).
 * Its rows in view ``i`` are ``[D (x) X_j^T, D] [vec(R_i); T_i] = 0``: (62) with ``lambda^j x_1^j`` written ``X_j``.
-* A free line ``k`` (through no tracked point) is the span of two homogeneous points ``Y = [y; w]``, the two right
-  singular vectors of the smallest singular values of ``W_k`` with rows ``[l_i^T R_i, l_i^T T_i]`` (the rank-2
-  condition on the lines' matrix, (13)); its rows in view ``i`` are ``[l_i^T (x) y^T, w l_i^T]`` for both ``Y``.
-  A line enters the motion rows when at least three posed views see it (two views of a line constrain nothing).
+* A free line ``k`` (through no tracked point) is a point ``L0`` and a unit direction ``Ld``, fitted to the same
+  rows as the motion step uses: ``Ld`` the unit vector of least ``sum_i (l_i^T R_i d)^2`` (the planes
+  ``[R_i^T l_i; l_i^T T_i]`` through the line all contain it, (13)), ``L0`` the least-squares solution of
+  ``l_i^T (R_i L0 + T_i) = 0`` (with the freedom along ``Ld`` removed). Its rows in view ``i`` are
+  ``[l_i^T (x) L0^T, l_i^T]`` and ``[l_i^T (x) Ld^T, 0]``. A line enters the motion rows of a view when at least
+  three views, that one included, see it (two views of a line constrain nothing).
 * Steps 2-3: ``[vec(R~_i); T~_i]`` the right singular vector of the smallest singular value of the stacked rows,
   ``R_i`` by (63); then, departing from (64), ``T_i`` the least-squares solution of the same rows with ``R_i``
   fixed (with line rows, (64)'s cube-root scale let the alternation drift: from the true motion with exact lines
@@ -128,7 +130,7 @@ class Factorization:
     R: np.ndarray                 # (m, 3, 3)
     T: np.ndarray                 # (m, 3)
     X: np.ndarray                 # (n_points, 3), nan where not reconstructed
-    line_points: np.ndarray       # (n_lines, 3) the point of each line nearest the start view's centre (nan: none)
+    line_points: np.ndarray       # (n_lines, 3) a point of each line, about the one nearest the start view (nan: none)
     line_directions: np.ndarray   # (n_lines, 3) unit directions
     iterations: int
     final_change: float
@@ -153,7 +155,7 @@ class _Alternation:
     """The state of one run, vectorised per view: poses in the start view's frame, structure, features in use.
 
     Per view ``v``: the point tracks it sees (``idx``), their calibrated images, the incidence rows (a coimage of a
-    line found on the point) and the line tracks it sees. Points: ``X`` (n, 3); lines: a point ``L0`` (the one
+    line found on the point) and the line tracks it sees. Points: ``X`` (n, 3); lines: a point ``L0`` (about the one
     nearest the start view's centre) and a unit direction ``Ld``, i.e. the homogeneous points ``[L0; 1]`` and
     ``[Ld; 0]`` (finite, so the line rows weigh like the point rows).
     """
