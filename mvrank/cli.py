@@ -460,8 +460,11 @@ def cmd_simulate(args) -> int:
     if args.ba_max_iter != L.BA_MAX_ITER:
         command += f" --ba-max-iter {args.ba_max_iter}"
     doc["config"]["methods"] = list(methods)
-    doc["config"]["bundle_adjustment"] = {"max_iter": args.ba_max_iter, "start": "Algorithm 1 with mixed features, depths "
-                                          "made positive", "converged": simulation.CONVERGED["bundle-adjustment"]}
+    doc["config"]["bundle_adjustment"] = {"max_iter": args.ba_max_iter, "starts": list(simulation.BA_STARTS),
+                                          "kept": "the least cost over the starts",
+                                          "oracle": "the same Levenberg-Marquardt started at the true scene; reached: "
+                                                    f"cost <= oracle cost + {simulation.REACHED_RTOL:g} max(oracle cost, 1)",
+                                          "converged": simulation.CONVERGED["bundle-adjustment"]}
     results = {"config": doc["config"], "rows": rows, "paired_points_minus_mixed": paired,
                "cramer_rao_rms": {px: bounds[px][0] for px in doc["summary"]},
                "information_bounds": {px: bounds[px][1] for px in doc["summary"]}}

@@ -23,6 +23,7 @@ direction angle, structure %). Started from Algorithm 1, bundle adjustment reach
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,25 +152,41 @@ def cramer_rao(prob_at_truth: Problem, R, T, X, samples: int = 0, seed: int = 20
 
 
 # ---------------------------------------------------------------- Levenberg-Marquardt with analytic Jacobians
-def _residuals_and_jacobian(prob: Problem, R, T, X, z0: float, want_jac: bool = True):
+def homogeneous(X: np.ndarray) -> np.ndarray:
+    """Corners X_j (view 1's frame) as inverse-depth coordinates ``q_j = (u_j, v_j, rho_j)``: ``X_j = (u_j, v_j, 1) /
+    rho_j``, (u, v) the view-1 image and rho = 1 / z."""
+    return np.c_[X[:, :2] / X[:, 2:3], 1 / X[:, 2]]
+
+
+def corners(Q: np.ndarray) -> np.ndarray:
+    return np.c_[Q[:, :2], np.ones(len(Q))] / Q[:, 2:3]
+
+
+def _residuals_and_jacobian(prob: Problem, R, T, Q, want_jac: bool = True):
     """Whitened residuals and their Jacobian with respect to (d omega_i, T_i for views 2..m; u, v of corner 0;
-    X_j for j >= 1), rotations updated as R <- exp(hat(d omega)) R (the derivative at d omega = 0)."""
+    (u_j, v_j, rho_j) for j >= 1), rotations updated as R <- exp(hat(d omega)) R (the derivative at d omega = 0).
+
+    A corner enters view i as ``Y'_j = R_i (u_j, v_j, 1) + rho_j T_i`` (= rho_j (R_i X_j + T_i)): the same image
+    point and image line, polynomial in the parameters, finite at rho = 0 (inverse depth: Civera, Davison and
+    Montiel, "Inverse depth parametrization for monocular SLAM", 2008)."""
     m, n = prob.points.shape[:2]
     E = len(prob.edges)
     k = 3 * (m - 1)
     npar = 2 * k + 2 + 3 * (n - 1)
     cams = [(np.eye(3), np.zeros(3))] + list(zip(R, T))
     a, b = prob.edges[:, 0], prob.edges[:, 1]
-    # the parameter columns of each corner's coordinates; corner 0's depth is the gauge (a dummy column npar)
+    # the parameter columns of each corner; corner 0's rho is the gauge (a dummy column npar)
     C = np.vstack([[2 * k, 2 * k + 1, npar], 2 * k + 2 + np.arange(3 * (n - 1)).reshape(-1, 3)])
-    scale = np.ones((n, 3))
-    scale[0] = z0
+    h = np.c_[Q[:, :2], np.ones(n)]
+    rho = Q[:, 2]
     per_view = 2 * n + (3 * E if prob.use_lines else 0)
     res = np.zeros(m * per_view)
     J = np.zeros((m * per_view, npar + 1)) if want_jac else None
     for i, (Ri, Ti) in enumerate(cams):
         o = i * per_view
-        Y = X @ Ri.T + Ti
+        Y = h @ Ri.T + rho[:, None] * Ti
+        G = np.zeros((n, 3, 3))                     # dY'_j / dq_j: columns R e1, R e2, T
+        G[:, :, 0], G[:, :, 1], G[:, :, 2] = Ri[:, 0], Ri[:, 1], Ti
         res[o:o + 2 * n] = ((Y[:, :2] / Y[:, 2:3] - prob.points[i, :, :2]) / prob.sigma_point).ravel()
         if want_jac:
             z = Y[:, 2]
@@ -178,10 +195,10 @@ def _residuals_and_jacobian(prob: Problem, R, T, X, z0: float, want_jac: bool = 
             dP[:, 0, 2], dP[:, 1, 2] = -Y[:, 0] / z ** 2, -Y[:, 1] / z ** 2
             dP /= prob.sigma_point
             rows = o + np.arange(2 * n).reshape(n, 2)
-            J[rows[:, :, None], C[:, None, :]] = (dP @ Ri) * scale[:, None, :]
+            J[rows[:, :, None], C[:, None, :]] = dP @ G
             if i:
-                J[rows, 3 * (i - 1):3 * i] = dP @ (-hat(Y - Ti))
-                J[rows, k + 3 * (i - 1):k + 3 * i] = dP
+                J[rows, 3 * (i - 1):3 * i] = dP @ (-hat(h @ Ri.T))
+                J[rows, k + 3 * (i - 1):k + 3 * i] = dP * rho[:, None, None]
         if prob.use_lines:
             o2 = o + 2 * n
             nv = np.cross(Y[a], Y[b])
@@ -196,45 +213,65 @@ def _residuals_and_jacobian(prob: Problem, R, T, X, z0: float, want_jac: bool = 
                 dl = drdl @ ((np.eye(3) - lh[:, :, None] * lh[:, None, :]) / nn[:, :, None])
                 dA, dB = dl @ (-hat(Y[b])), dl @ hat(Y[a])
                 rows = o2 + np.arange(3 * E).reshape(E, 3)
-                J[rows[:, :, None], C[a][:, None, :]] += (dA @ Ri) * scale[a][:, None, :]
-                J[rows[:, :, None], C[b][:, None, :]] += (dB @ Ri) * scale[b][:, None, :]
+                J[rows[:, :, None], C[a][:, None, :]] += dA @ G[a]
+                J[rows[:, :, None], C[b][:, None, :]] += dB @ G[b]
                 if i:
-                    J[rows, 3 * (i - 1):3 * i] = dA @ (-hat(Y[a] - Ti)) + dB @ (-hat(Y[b] - Ti))
-                    J[rows, k + 3 * (i - 1):k + 3 * i] = dA + dB
+                    Ra, Rb = h[a] @ Ri.T, h[b] @ Ri.T
+                    J[rows, 3 * (i - 1):3 * i] = dA @ (-hat(Ra)) + dB @ (-hat(Rb))
+                    J[rows, k + 3 * (i - 1):k + 3 * i] = dA * rho[a][:, None, None] + dB * rho[b][:, None, None]
     return (res, J[:, :npar]) if want_jac else (res, None)
 
 
-def _apply(R, T, X, z0, d, m, n):
+def degrees_of_freedom(prob: Problem) -> int:
+    """Independent residuals minus parameters: 2 per point image and 2 per line image (a line's residual
+    ``l - (l . l^) l^`` has three components in the plane orthogonal to l^, so two), less 6 per view after the
+    first and 3 per corner less the scale gauge."""
+    m, n = prob.points.shape[:2]
+    lines = 2 * m * len(prob.edges) if prob.use_lines else 0
+    return 2 * m * n + lines - (6 * (m - 1) + 3 * n - 1)
+
+
+def edge_sines(prob: Problem, R, T, Q) -> np.ndarray:
+    """(m, E): the sine of the angle each edge's two corners subtend at each camera centre (0: the edge's image is a
+    point and its coimage undefined)."""
+    h = np.c_[Q[:, :2], np.ones(len(Q))]
+    a, b = prob.edges[:, 0], prob.edges[:, 1]
+    out = []
+    for Ri, Ti in [(np.eye(3), np.zeros(3))] + list(zip(R, T)):
+        Y = h @ Ri.T + Q[:, 2:3] * Ti
+        out.append(np.linalg.norm(np.cross(Y[a], Y[b]), axis=1)
+                   / (np.linalg.norm(Y[a], axis=1) * np.linalg.norm(Y[b], axis=1)))
+    return np.array(out)
+
+
+def _apply(R, T, Q, d, m, n):
     k = 3 * (m - 1)
     R2 = [_rodrigues(d[3 * i:3 * i + 3]) @ R[i] for i in range(m - 1)]
     T2 = T + d[k:2 * k].reshape(-1, 3)
-    X2 = X.copy()
-    X2[0] = z0 * np.r_[X[0, :2] / X[0, 2] + d[2 * k:2 * k + 2], 1.0]
-    X2[1:] = X[1:] + d[2 * k + 2:].reshape(-1, 3)
-    return R2, T2, X2
+    Q2 = Q.copy()
+    Q2[0, :2] += d[2 * k:2 * k + 2]
+    Q2[1:] += d[2 * k + 2:].reshape(-1, 3)
+    return R2, T2, Q2
 
 
 BA_MAX_ITER = limits.BA_MAX_ITER
 
 
-def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = BA_MAX_ITER, tol: float = 1e-10) -> BAResult:
-    """Levenberg-Marquardt on the whitened residuals with analytic Jacobians (rotations updated multiplicatively);
-    ``converged``: the relative decrease of the cost fell below ``tol`` before ``max_iter``, at a minimum the noise
-    explains (2 cost at most twice its expectation, residuals - parameters) with every corner in front of view 1."""
+def _lm(prob: Problem, R, T, Q, max_iter: int, tol: float):
+    """Levenberg-Marquardt (Marquardt's diagonal scaling); returns the state, the cost, the iterations and whether
+    the cost stopped decreasing (relative ``tol``) within ``max_iter``."""
     m, n = prob.points.shape[:2]
-    R, T, X = [np.asarray(r, float) for r in R0], np.array(T0, float), np.array(X0, float)
-    z0 = X[0, 2]
-    r, J = _residuals_and_jacobian(prob, R, T, X, z0)
+    r, J = _residuals_and_jacobian(prob, R, T, Q)
     cost = 0.5 * r @ r
-    mu, converged, it = 1e-3, False, 0
+    mu, stopped, it = 1e-3, False, 0
     for it in range(1, max_iter + 1):
         H, g = J.T @ J, J.T @ r
-        D = np.diag(np.diag(H))
+        D = np.diag(np.maximum(np.diag(H), 1e-12 * np.max(np.diag(H))))
         while True:
-            d = np.linalg.solve(H + mu * D, -g)
             with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a wild step: cost inf or nan,
-                Rn, Tn, Xn = _apply(R, T, X, z0, d, m, n)                      # rejected by the test below
-                rn, _ = _residuals_and_jacobian(prob, Rn, Tn, Xn, z0, want_jac=False)
+                d = np.linalg.solve(H + mu * D, -g)                            # rejected by the test below
+                Rn, Tn, Qn = _apply(R, T, Q, d, m, n)
+                rn, _ = _residuals_and_jacobian(prob, Rn, Tn, Qn, want_jac=False)
                 cn = 0.5 * rn @ rn
             if cn < cost:
                 mu = max(mu / 3, 1e-12)
@@ -242,20 +279,64 @@ def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = BA_MAX_ITER, tol
             mu *= 4
             if mu > 1e12:
                 break
-        if cn >= cost:
-            converged = True
+        if not cn < cost:
+            stopped = True
             break
         small = cost - cn <= tol * cost or np.max(np.abs(d)) < 1e-13 or cn < 1e-24
-        R, T, X, cost = Rn, Tn, Xn, cn
+        R, T, Q, cost = Rn, Tn, Qn, cn
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            r, J = _residuals_and_jacobian(prob, R, T, X, z0)
-        if not np.isfinite(J).all():  # a corner ran off to infinity: no step from here
-            converged = False
+            r, J = _residuals_and_jacobian(prob, R, T, Q)
+        if not np.isfinite(J).all():  # a corner's image ran off to infinity: no step from here
             break
         if small:
-            converged = True
+            stopped = True
             break
-    # a minimum the noise explains: 2 cost is chi^2 with (residuals - parameters) degrees of freedom
-    dof = len(r) - J.shape[1]
-    plausible = 2 * cost <= 2 * dof and bool(np.all(X[:, 2] > 0))
-    return BAResult(R, T, X, X[:, 2] / X[0, 2], converged and plausible, it, float(cost))
+    return R, T, Q, cost, it, stopped
+
+
+CONVERGED_QUANTILE = 0.9999
+
+
+def cost_variance(prob: Problem) -> float:
+    """The variance of 2 cost at the minimum under the noise model, to first order: 2 per point residual, 8 per line
+    image, less 2 per parameter. A point residual is a standard Gaussian coordinate (chi^2_1 each); a line image's
+    whitened residual is the tangent displacement of a rotation by a Gaussian angle about a uniform axis, whose
+    squared length over sigma_l^2 / 2 is 2 chi^2_1 (mean 2 like chi^2_2, variance 8 where chi^2_2 has 4)."""
+    m, n = prob.points.shape[:2]
+    lines = m * len(prob.edges) if prob.use_lines else 0
+    params = 6 * (m - 1) + 3 * n - 1
+    return 2.0 * 2 * m * n + 8.0 * lines - 2.0 * params
+
+
+def cost_explained(prob: Problem, cost: float) -> bool:
+    """2 cost at most the ``CONVERGED_QUANTILE`` quantile of its distribution under the noise model, taken as the
+    scaled chi^2 with the mean :func:`degrees_of_freedom` and the variance :func:`cost_variance` (Satterthwaite's
+    approximation)."""
+    from scipy.stats import chi2
+    mean, var = degrees_of_freedom(prob), cost_variance(prob)
+    scale, nu = var / (2 * mean), 2 * mean ** 2 / var
+    return bool(2 * cost <= scale * chi2.ppf(CONVERGED_QUANTILE, nu))
+
+
+def bundle_adjust_lm(prob: Problem, R0, T0, X0, max_iter: int = BA_MAX_ITER, tol: float = 1e-10,
+                     points_first: bool = False) -> BAResult:
+    """Levenberg-Marquardt on the whitened residuals with analytic Jacobians (rotations updated multiplicatively,
+    corners in inverse depth, :func:`homogeneous`), at most ``max_iter`` iterations; with ``points_first``, first on
+    the point residuals alone (at most ``max_iter`` more), then on all. ``converged``: the relative decrease of the
+    cost fell below ``tol`` within the cap, at a minimum the noise explains (:func:`cost_explained`) with every
+    corner in front of view 1."""
+    R, T, Q = [np.asarray(r, float) for r in R0], np.array(T0, float), homogeneous(np.asarray(X0, float))
+    first = 0
+    if points_first and prob.use_lines:
+        R, T, Q, _, first, _ = _lm(dataclasses.replace(prob, use_lines=False), R, T, Q, max_iter, tol)
+    R, T, Q, cost, it, stopped = _lm(prob, R, T, Q, max_iter, tol)
+    ok = stopped and cost_explained(prob, cost) and bool(np.all(Q[:, 2] > 0))
+    return BAResult(R, T, corners(Q), Q[0, 2] / Q[:, 2], ok, first + it, float(cost))
+
+
+def bundle_adjust_multistart(prob: Problem, starts: dict, max_iter: int = BA_MAX_ITER) -> tuple[BAResult, dict]:
+    """:func:`bundle_adjust_lm` from every start ``{name: (R, T, X, points_first)}``; the result of least cost (ties:
+    the first start) and every start's final cost."""
+    runs = {name: bundle_adjust_lm(prob, R, T, X, max_iter, points_first=pf) for name, (R, T, X, pf) in starts.items()}
+    best = min(runs, key=lambda k: runs[k].cost)
+    return runs[best], {name: r.cost for name, r in runs.items()}

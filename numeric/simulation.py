@@ -52,24 +52,67 @@ def _weights(px: float, config: cubes.SceneConfig) -> tuple[float, float]:
     return lev * config.pixel, float(np.radians(config.line_noise_deg * lev / 5))
 
 
-def bundle_adjustment(P, U, start, config: cubes.SceneConfig, px: float, max_iter: int = limits.BA_MAX_ITER) -> dict:
-    """Bundle adjustment of every trial, started from Algorithm 1 (mixed) with its depths made positive, at most
-    ``max_iter`` Levenberg-Marquardt iterations."""
-    from .bundle import Problem, bundle_adjust_lm
-    _, edges = cubes.scene_corners(config)
+def pairwise_eight_point_start(x1: np.ndarray, views: np.ndarray):
+    """A start for every view from the eight-point algorithm alone: (R_k, T_k) of each pair (1, k), view 2's
+    two-view depths as the structure (scaled to lambda_1^1 = 1), and each |T_k| the median ratio of those depths to
+    the pair (1, k)'s own (over the corners both place in front; 1 if fewer than 4). ``views`` (m, n, 3)."""
+    R2, T2 = batch.eight_point(x1[None], views[1][None])
+    lam = batch.depths_two_view(x1[None], views[1][None], R2, T2)[0]
+    alpha = lam / lam[0]
+    R, T = [R2[0]], [T2[0] / lam[0]]
+    for k in range(2, len(views)):
+        Rk, Tk = batch.eight_point(x1[None], views[k][None])
+        lk = batch.depths_two_view(x1[None], views[k][None], Rk, Tk)[0]
+        both = (lk > 0) & (alpha > 0)
+        R.append(Rk[0])
+        T.append(Tk[0] * (float(np.median(alpha[both] / lk[both])) if both.sum() >= 4 else 1.0))
+    return R, np.array(T), np.abs(alpha)[:, None] * x1
+
+
+BA_STARTS = ("mixed", "mixed, points first", "points", "points, points first", "eight-point", "eight-point, points first")
+REACHED_RTOL = 1e-6
+BA_RECORDS = ("cost", "oracle cost", "reached", "start")     # per trial, beside the errors
+FLAGS = ("iterations", "converged", "positive depths") + BA_RECORDS   # not error measures
+
+
+def bundle_adjustment(P, U, starts: dict, config: cubes.SceneConfig, px: float,
+                      max_iter: int = limits.BA_MAX_ITER) -> dict:
+    """Bundle adjustment of every trial from the starts ``BA_STARTS`` (Algorithm 1 with mixed features, directly
+    and after points alone; Algorithm 1 with points and the pairwise eight-point start, after points alone; depths
+    made positive), keeping the least cost (:func:`numeric.bundle.bundle_adjust_multistart`), at most ``max_iter``
+    Levenberg-Marquardt iterations per stage. ``starts``: Algorithm 1's results by name ("mixed", "points").
+
+    The oracle beside it (not a method: it knows the truth) is the same Levenberg-Marquardt started at the true
+    scene; ``reached`` says the kept minimum's cost is at most that one's (relative ``REACHED_RTOL``; absolute below
+    a cost of 1, the noise-free level)."""
+    from .bundle import Problem, bundle_adjust_lm, bundle_adjust_multistart
+    X_true, edges = cubes.scene_corners(config)
     edges = np.array(edges)
+    z0 = X_true[0, 2]
+    truth = cubes.cameras()
     sp, sl = _weights(px, config)
     B, m, n = P.shape[:3]
     R, T, A = np.zeros((B, m - 1, 3, 3)), np.zeros((B, m - 1, 3)), np.zeros((B, n))
     it, conv, secs = np.zeros(B, int), np.zeros(B, bool), np.zeros(B)
+    cost, oracle, won = np.zeros(B), np.zeros(B), np.zeros(B, int)
     for t in range(B):
         t0 = time.perf_counter()
         x1 = P[t, 0] / P[t, 0, :, 2:3]
-        res = bundle_adjust_lm(Problem(P[t], U[t], edges, sp, sl), list(start.R[t]), start.T[t],
-                               np.abs(start.alpha[t])[:, None] * x1, max_iter=max_iter)
-        R[t], T[t], A[t], it[t], conv[t] = np.array(res.R), res.T, res.alpha, res.iterations, res.converged
+        prob = Problem(P[t], U[t], edges, sp, sl)
+        alg1 = {k: (list(r.R[t]), r.T[t], np.abs(r.alpha[t])[:, None] * x1) for k, r in starts.items()}
+        cand = {"mixed": (*alg1["mixed"], False), "mixed, points first": (*alg1["mixed"], True),
+                "points, points first": (*alg1["points"], True),
+                "points": (*alg1["points"], False)}
+        eight = pairwise_eight_point_start(x1, P[t])
+        cand["eight-point, points first"], cand["eight-point"] = (*eight, True), (*eight, False)
+        res, costs = bundle_adjust_multistart(prob, {k: cand[k] for k in BA_STARTS}, max_iter)
+        R[t], T[t], A[t], it[t], conv[t], cost[t] = np.array(res.R), res.T, res.alpha, res.iterations, res.converged, res.cost
+        won[t] = list(costs).index(min(costs, key=costs.get))
         secs[t] = time.perf_counter() - t0
-    return {"R": R, "T": T, "alpha": A, "iterations": it, "converged": conv, "seconds": secs}
+        oracle[t] = bundle_adjust_lm(prob, [c[0] for c in truth], np.array([c[1] for c in truth]) / z0, X_true / z0,
+                                     max_iter).cost
+    return {"R": R, "T": T, "alpha": A, "iterations": it, "converged": conv, "seconds": secs, "cost": cost,
+            "oracle cost": oracle, "reached": cost <= oracle + REACHED_RTOL * np.maximum(oracle, 1.0), "start": won}
 
 
 def _bound_problem(px: float, config: cubes.SceneConfig, views, use_lines: bool):
@@ -145,19 +188,21 @@ def run_level(px: float, trials: int, seed: int, config: cubes.SceneConfig = cub
         Rk, Tk = batch.eight_point(x1, P[:, k])
         out["eight-point"][f"rotation 1-{k + 1}"] = rotation_error_deg(Rk, truth[k - 1][0])
         out["eight-point"][f"translation 1-{k + 1}"] = direction_error_deg(Tk, truth[k - 1][1])
+    alg1 = {}
     for name, lines in (("points", None), ("mixed", L)):
         t0 = time.perf_counter()
-        r = batch.algorithm1(P, lines, EPS, MAX_ITER, start=(R2, T2))
+        r = alg1[name] = batch.algorithm1(P, lines, EPS, MAX_ITER, start=(R2, T2))
         timing[name] = time.perf_counter() - t0
         out[name] = {**errors(r.R, r.T, r.alpha, truth, alpha_true), "iterations": r.iterations,
                      "converged": r.converged, "positive depths": r.positive}
-        if name == "mixed" and "bundle-adjustment" in methods:
-            ba = bundle_adjustment(P, U, r, config, px, ba_max_iter)
-            timing["bundle-adjustment"] = float(ba["seconds"].sum())
-            timing["bundle-adjustment per trial"] = [float(v) for v in ba["seconds"]]
-            out["bundle-adjustment"] = {**errors(ba["R"], ba["T"], ba["alpha"], truth, alpha_true),
-                                        "iterations": ba["iterations"], "converged": ba["converged"],
-                                        "positive depths": np.all(ba["alpha"] > 0, axis=1)}
+    if "bundle-adjustment" in methods:
+        ba = bundle_adjustment(P, U, alg1, config, px, ba_max_iter)
+        timing["bundle-adjustment"] = float(ba["seconds"].sum())
+        timing["bundle-adjustment per trial"] = [float(v) for v in ba["seconds"]]
+        out["bundle-adjustment"] = {**errors(ba["R"], ba["T"], ba["alpha"], truth, alpha_true),
+                                    "iterations": ba["iterations"], "converged": ba["converged"],
+                                    "positive depths": np.all(ba["alpha"] > 0, axis=1),
+                                    **{k: ba[k] for k in BA_RECORDS}}
     out = {k: v for k, v in out.items() if k in methods}
     out["_timing"] = timing  # wall seconds (batched methods: the whole batch); not reproducible, kept apart
     return out
@@ -174,11 +219,15 @@ def summarise(level: dict) -> dict:
     for method, vals in level.items():
         if method.startswith("_"):
             continue
-        row = {k: _stats(v) for k, v in vals.items() if k not in ("iterations", "converged", "positive depths")}
+        row = {k: _stats(v) for k, v in vals.items() if k not in FLAGS}
         if "converged" in vals:
             row["converged share"] = float(np.mean(vals["converged"]))
             row["positive depths share"] = float(np.mean(vals["positive depths"]))
             row["median iterations"] = float(np.median(vals["iterations"]))
+        if "reached" in vals:
+            row["reached oracle share"] = float(np.mean(vals["reached"]))
+            for i, name in enumerate(BA_STARTS):
+                row[f"start share {name}"] = float(np.mean(np.asarray(vals["start"]) == i))
         out[method] = row
     return out
 
@@ -277,7 +326,7 @@ def paired(doc: dict, seed: int = 38) -> dict:
         if float(px) == 0:
             continue
         for key in level["mixed"]:
-            if key in ("iterations", "converged", "positive depths"):
+            if key in FLAGS:
                 continue
             d = np.asarray(level["points"][key]) - np.asarray(level["mixed"][key])
             lo, hi = bootstrap_median(d, seed)
@@ -321,8 +370,9 @@ CONVERGED = {
     "eight-point": None,
     "points": f"Algorithm 1: |alpha_s - alpha_s+1| <= {EPS:g} within {MAX_ITER} iterations",
     "mixed": f"Algorithm 1: |alpha_s - alpha_s+1| <= {EPS:g} within {MAX_ITER} iterations",
-    "bundle-adjustment": "relative cost decrease <= 1e-10 with 2 cost <= 2 (residuals - parameters) and every depth "
-                         "positive",
+    "bundle-adjustment": "the kept start's relative cost decrease <= 1e-10 within the cap, 2 cost at most the 99.9 % "
+                         "quantile of chi^2 with (independent residuals - parameters) degrees of freedom (2 per point "
+                         "and per line image), every depth positive",
 }
 DIVERGED_STRUCTURE_PCT = 100.0
 
@@ -370,6 +420,21 @@ def to_markdown(results: dict, per_level: dict, command: str) -> str:
                             for k in keys[:2]) if conv.any() else "-"
             div = int(np.sum(~(np.asarray(vals["structure %"]) <= DIVERGED_STRUCTURE_PCT)))
             out.append(f"| {float(px):g} | {method} | {own} | {common} | {rms} ({int(conv.sum())}) | {div} |")
+    out += ["", "## Bundle adjustment against the oracle", "",
+            f"Bundle adjustment keeps the least cost over its starts ({'; '.join(BA_STARTS)}; *points first*: "
+            "Levenberg-Marquardt on the point residuals alone, then on all). The oracle is the same Levenberg-Marquardt "
+            "started at the true scene: *reached* counts the trials whose kept cost is at most the oracle's "
+            f"(relative {REACHED_RTOL:g}; absolute below a cost of 1).", "",
+            "| px | reached the oracle's minimum | converged | converged, not reached | reached, not converged | "
+            "kept start (share) |", "|---|---|---|---|---|---|"]
+    for px, level in per_level.items():
+        ba = level.get("bundle-adjustment")
+        if not ba or "reached" not in ba:
+            continue
+        reached, conv = np.asarray(ba["reached"], bool), np.asarray(ba["converged"], bool)
+        starts = "; ".join(f"{name} {np.mean(np.asarray(ba['start']) == i):.0%}" for i, name in enumerate(BA_STARTS))
+        out.append(f"| {float(px):g} | {reached.mean():.1%} | {conv.mean():.1%} | {int(np.sum(conv & ~reached))} | "
+                   f"{int(np.sum(reached & ~conv))} | {starts} |")
     out += ["", "## Mixed against points, paired", "",
             "The same noisy data for both: the trial-by-trial difference e_points - e_mixed (positive: mixed better), "
             f"its median with a bootstrap {pct(CI_LEVEL)} interval and the two-sided sign test.", "",

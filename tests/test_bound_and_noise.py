@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from numeric import cubes, simulation
-from numeric.bundle import Problem, bundle_adjust_lm, cramer_rao
+from numeric.bundle import Problem, bundle_adjust_lm, cost_variance, cramer_rao, degrees_of_freedom
 
 CFG = cubes.SceneConfig()
 
@@ -33,17 +33,26 @@ def test_the_bound_is_the_spread_of_an_efficient_estimator():
     """Maximum likelihood (bundle adjustment started at the truth) on 300 noisy observations at 1 px, where the
     problem is linear to first order: its RMS error in every measure is the Cramer-Rao RMS to within the sampling
     spread (measured 0.98 to 1.06 over 600 trials at seed 5; the relative spread of an RMS over 300 trials of a
-    3-dimensional Gaussian is about 2.4 %), from both sides."""
+    3-dimensional Gaussian is about 2.4 %), from both sides. And the statistic of ``converged``: 2 cost at these
+    minima has the mean :func:`degrees_of_freedom` (527: 2 per point and per line image) to within 4 standard errors,
+    not the 719 of 3 residuals per line, and a variance above chi^2's 2 dof (the line residuals are 2 chi^2_1, not
+    chi^2_2) and below the first-order :func:`cost_variance` (measured at seed 5: mean 528.7, variance 1373 over
+    200 trials, against 1054 and 1822)."""
     px = 1.0
     prob, R, T, X = _truth(px)
     crb = cramer_rao(prob, R, T, X)
     z = cubes.scene_depths(CFG)
     rng = np.random.default_rng(5)
-    errs = []
+    errs, costs = [], []
     for _ in range(300):
-        res = bundle_adjust_lm(_observed(px, rng), R, T, X)
+        obs = _observed(px, rng)
+        res = bundle_adjust_lm(obs, R, T, X)
         assert res.converged
         errs.append(_errors(res, z / z[0]))
+        costs.append(2 * res.cost)
+    dof, var = degrees_of_freedom(obs), cost_variance(obs)
+    assert dof == 527 and abs(np.mean(costs) - dof) < 4 * np.sqrt(var / len(costs))
+    assert 2 * dof < np.var(costs) < var
     for key, bound in crb.items():
         rms = float(np.sqrt(np.mean([e[key] ** 2 for e in errs])))
         assert 0.9 < rms / bound < 1.12, (key, rms, bound)

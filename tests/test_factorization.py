@@ -56,11 +56,12 @@ def test_simulation_is_exact_without_noise_and_reproducible(tmp_path):
 
 
 def test_the_bundle_adjustment_cap_is_the_one_asked_for():
-    """``--ba-max-iter``: with one iteration no trial can pass the convergence test (it needs a second cost); the
-    default and a larger cap give the same result on a trial that converges within the default."""
+    """``--ba-max-iter``: with one iteration per stage (a start that fits the points first has two stages) no trial
+    can pass the convergence test (it needs a second cost); the default and a larger cap give the same result on a
+    trial that converges within the default."""
     from numeric.simulation import run_level
     one = run_level(1.0, 3, 7, methods=("eight-point", "points", "mixed", "bundle-adjustment"), ba_max_iter=1)
-    assert (one["bundle-adjustment"]["iterations"] == 1).all() and not one["bundle-adjustment"]["converged"].any()
+    assert (one["bundle-adjustment"]["iterations"] <= 2).all() and not one["bundle-adjustment"]["converged"].any()
     default = run_level(1.0, 3, 7, methods=("eight-point", "points", "mixed", "bundle-adjustment"))
     more = run_level(1.0, 3, 7, methods=("eight-point", "points", "mixed", "bundle-adjustment"), ba_max_iter=500)
     assert default["bundle-adjustment"]["converged"].any()
@@ -187,11 +188,13 @@ def test_eight_point_and_algorithm1_recover_random_scenes_whose_translations_dif
 
 
 def test_bundle_adjustment_jacobian_is_the_derivative_of_its_residuals():
-    """The analytic Jacobian of bundle_adjust_lm against central differences of the same residuals, at a noisy start."""
+    """The analytic Jacobian of bundle_adjust_lm (inverse-depth corners, rotations exp(w) R about the current one)
+    against central differences of the same residuals through the same update, at a noisy start; and the
+    inverse-depth residuals are the reprojection errors of the corners they encode (scipy's Model, XYZ corners)."""
     import numpy as np
     from scipy.optimize._numdiff import approx_derivative
     from numeric import batch
-    from numeric.bundle import Model, Problem, _residuals_and_jacobian
+    from numeric.bundle import Model, Problem, _apply, _residuals_and_jacobian, homogeneous
     from numeric.simulation import trial_rng
     cfg = cubes.SceneConfig()
     P, L, U = (a[None] for a in cubes.observe(2.0, trial_rng(4, 2.0, 0), cfg))
@@ -200,8 +203,11 @@ def test_bundle_adjustment_jacobian_is_the_derivative_of_its_residuals():
     X0 = np.abs(r.alpha[0])[:, None] * x1
     _, edges = cubes.scene_corners(cfg)
     prob = Problem(P[0], U[0], np.array(edges), 2 * cfg.pixel, np.radians(0.4))
-    res, J = _residuals_and_jacobian(prob, list(r.R[0]), r.T[0], X0, X0[0, 2])
-    mdl = Model(prob, list(r.R[0]), r.T[0], X0)  # the same parameters, rotations as exp(w) R0 about the start
-    Jn = approx_derivative(mdl.residuals, mdl.x0, method="3-point")
-    assert np.allclose(res, mdl.residuals(mdl.x0))
+    R, T, Q = list(r.R[0]), r.T[0], homogeneous(X0)
+    res, J = _residuals_and_jacobian(prob, R, T, Q)
+    m, n = P.shape[1:3]
+    Jn = approx_derivative(lambda d: _residuals_and_jacobian(prob, *_apply(R, T, Q, d, m, n), want_jac=False)[0],
+                           np.zeros(J.shape[1]), method="3-point")
     assert np.abs(J - Jn).max() < 1e-5 * np.abs(Jn).max()
+    mdl = Model(prob, R, T, X0)
+    assert np.allclose(res, mdl.residuals(mdl.x0), rtol=0, atol=1e-9 * np.abs(res).max())
