@@ -13,9 +13,15 @@ first of the pair that shares the most point tracks) and is re-expressed in the 
 * A free line ``k`` (through no tracked point) is a point ``L0`` and a unit direction ``Ld``, fitted to the same
   rows as the motion step uses: ``Ld`` the unit vector of least ``sum_i (l_i^T R_i d)^2`` (the planes
   ``[R_i^T l_i; l_i^T T_i]`` through the line all contain it, (13)), ``L0`` the least-squares solution of
-  ``l_i^T (R_i L0 + T_i) = 0`` (with the freedom along ``Ld`` removed). Its rows in view ``i`` are
-  ``[l_i^T (x) L0^T, l_i^T]`` and ``[l_i^T (x) Ld^T, 0]``. A line enters the motion rows of a view when at least
-  three views, that one included, see it (two views of a line constrain nothing).
+  ``l_i^T (R_i L0 + T_i) = 0`` (with the freedom along ``Ld`` removed). Its extent is two 3-D end points ``E``
+  on it (nearest the rays through the measured segments' end points, median over the views). Its rows in view
+  ``i`` are ``[l_i^T (x) E^T, l_i^T] / |(l_1, l_2)|`` for both end points: like a point's rows (depth x image
+  error) they are depth x the image distance of an end point from the measured line, so a line weighs like two
+  points. (The rows ``[l^T (x) L0^T, l^T]`` and ``[l^T (x) Ld^T, 0]``, unscaled, were measured first: mixed
+  features then lost to points only on every sequence, median rotation 1.09 / 0.61 / 0.60 degrees against
+  0.20 / 0.35 / 0.013.) A line enters the motion rows of a view when at least three views, that one included, see
+  it (two views of a line constrain nothing), its planes meet at ``LINE_MIN_ANGLE_DEG`` or more and its end points
+  are in front of the views that see it.
 * Steps 2-3: ``[vec(R~_i); T~_i]`` the right singular vector of the smallest singular value of the stacked rows,
   ``R_i`` by (63); then, departing from (64), ``T_i`` the least-squares solution of the same rows with ``R_i``
   fixed (with line rows, (64)'s cube-root scale let the alternation drift: from the true motion with exact lines
@@ -26,7 +32,9 @@ first of the pair that shares the most point tracks) and is re-expressed in the 
   (its rows from the points already triangulated), most-shared first.
 * Robustness: after the alternation converges, every track whose largest reprojection error exceeds
   ``REJECT_SIGMAS`` times a robust pixel noise level (1.4826 x the median of the tracks' largest errors) is set
-  aside, and the alternation runs again, until no track is set aside (at most ``TRIM_ROUNDS`` passes). The start
+  aside, and the alternation runs again, until no track is set aside (at most ``TRIM_ROUNDS`` passes). The result
+  is the pass whose robust noise level is least (on the corridor the later passes slide: 0.96 px in the second,
+  6.2 px in the fifth, the rotation of the last view 45 degrees off); its own flagged tracks count as rejected. The start
   pair is made robust by least median of squares, then trimmed the same way (Sampson distance).
 """
 from __future__ import annotations
@@ -46,6 +54,7 @@ MIN_START = 8            # the eight-point algorithm
 START_SAMPLES = 300      # least-median-of-squares subsets of the start
 START_SEED = 1984
 MIN_RESECTION = 6        # 12 unknowns, two independent rows per point or line
+LINE_MIN_ANGLE_DEG = 2.0  # a line's planes must meet at least this steeply to enter the motion rows
 INCIDENCE_PX = 1.5       # a corner this close (pixels) to a segment, in every view that sees both, is on its line
 
 
@@ -167,6 +176,7 @@ class _Alternation:
         self.posed = np.zeros(self.m, bool)
         self.X = np.full((nP, 3), np.nan)
         self.L0, self.Ld = np.full((nL, 3), np.nan), np.full((nL, 3), np.nan)
+        self.E = np.full((nL, 2, 3), np.nan)       # the 3-D end points of each line's measured extent
         self.bad_p, self.bad_l = np.zeros(nP, bool), np.zeros(nL, bool)
         self.pidx, self.px, self.pu, self.lidx, self.ll, self.ls, self.iidx, self.il = ([] for _ in range(8))
         for v in range(self.m):
@@ -186,6 +196,15 @@ class _Alternation:
         for v in range(self.m):
             self.seen_p[self.pidx[v], v] = True
             self.seen_l[self.lidx[v], v] = True
+
+    STATE = ("R", "T", "X", "L0", "Ld", "E")
+
+    def snapshot(self) -> dict:
+        return {k: getattr(self, k).copy() for k in self.STATE}
+
+    def restore(self, snap: dict) -> None:
+        for k, v in snap.items():
+            setattr(self, k, v.copy())
 
     def pose(self, v: int, R, T):
         self.R[v], self.T[v], self.posed[v] = R, T, True
@@ -234,10 +253,49 @@ class _Alternation:
         self.L0[:], self.Ld[:] = np.nan, np.nan
         if not ok.any():
             return
-        self.Ld[ok] = np.linalg.eigh(G[ok])[1][:, :, 0]
+        w, V = np.linalg.eigh(G[ok])
+        self.Ld[ok] = V[:, :, 0]
+        # planes meeting at less than LINE_MIN_ANGLE_DEG: the direction is set by the noise; no motion rows
+        # (with two planes at angle theta, the eigenvalues are 0 and 1 -+ cos theta)
+        weak = w[:, 1] < np.tan(np.radians(LINE_MIN_ANGLE_DEG) / 2) ** 2 * w[:, 2]
         # the point: least squares with the direction's freedom removed (minimum-norm solution along d)
         Aok = A[ok] + np.einsum("ni,nj->nij", self.Ld[ok], self.Ld[ok]) * np.trace(A[ok], axis1=1, axis2=2)[:, None, None]
         self.L0[ok] = np.linalg.solve(Aok, b[ok][..., None])[..., 0]
+        self._end_points(np.flatnonzero(ok)[weak])
+
+    def _end_points(self, weak: np.ndarray):
+        """Each line's two 3-D end points (the lines ``weak`` and any with an end point behind a view that sees it
+        get none, and so no motion rows): along ``L0 + t Ld``, the medians over the posed views of the smaller and
+        the larger ``t`` of the points nearest the rays through the view's segment end points."""
+        nL = len(self.L0)
+        ts = [[] for _ in range(nL)]
+        for v in np.flatnonzero(self.posed):
+            k = self.lidx[v]
+            if not len(k):
+                continue
+            Kinv, R, T = np.linalg.inv(self.obs.K[v]), self.R[v], self.T[v]
+            C = -R.T @ T
+            seg = self.ls[v].reshape(-1, 2, 2)
+            w = np.concatenate([seg, np.ones((len(k), 2, 1))], 2) @ Kinv.T @ R       # ray directions, start frame
+            w /= np.linalg.norm(w, axis=2, keepdims=True)
+            L0, d = self.L0[k][:, None, :], self.Ld[k][:, None, :]
+            c = np.sum(d * w, 2)
+            e = C - L0
+            with np.errstate(invalid="ignore", divide="ignore"):
+                t = (np.sum(e * d, 2) - np.sum(e * w, 2) * c) / (1 - c ** 2)
+            for kk, tt in zip(k, np.sort(t, 1)):
+                if np.all(np.isfinite(tt)):
+                    ts[kk].append(tt)
+        self.E[:] = np.nan
+        for kk, tt in enumerate(ts):
+            if tt and np.isfinite(self.L0[kk, 0]):
+                lo, hi = np.median(np.array(tt), 0)
+                self.E[kk] = self.L0[kk] + np.outer([lo, hi], self.Ld[kk])
+        self.E[weak] = np.nan
+        for v in np.flatnonzero(self.posed):
+            k = self.lidx[v]
+            behind = np.any((self.E[k] @ self.R[v].T + self.T[v])[:, :, 2] <= 0, axis=1)
+            self.E[k[behind]] = np.nan
 
     def normalise(self, a: int):
         """One common scale: the median depth of the points seen in ``a`` is 1 (the paper's lambda_1^1 = 1)."""
@@ -250,11 +308,14 @@ class _Alternation:
         self.X /= s
         self.T /= s
         self.L0 /= s
+        self.E /= s
 
     # motion ---------------------------------------------------------------------------------------------------
     def motion_rows(self, v: int) -> tuple[np.ndarray, int]:
         """(62) for view ``v``: ``[D (x) X^T, D]`` for every usable point (and its incidence rows), and for every
-        line seen in at least three posed views ``[l^T (x) L0^T, l^T]`` and ``[l^T (x) Ld^T, 0]``."""
+        line seen in at least three posed views ``[l^T (x) E^T, l^T]`` for its two end points ``E``. A line's rows
+        (and an incidence row) are divided by ``|(l_1, l_2)|``: a point's two rows are depth x image error, and
+        these are then depth x the image distance of the end point from the measured line."""
         idx = self.pidx[v]
         use = np.isfinite(self.X[idx, 0]) & ~self.bad_p[idx]
         H, X = batch.hat(self.px[v][use]), self.X[idx[use]]
@@ -264,15 +325,15 @@ class _Alternation:
             if len(ii):
                 ok = np.isfinite(self.X[ii, 0]) & ~self.bad_p[ii]
                 l, X = self.il[v][ok], self.X[ii[ok]]
+                l = l / np.linalg.norm(l[:, :2], axis=1, keepdims=True)     # rows in units of image distance
                 rows.append(np.hstack([np.einsum("nk,nl->nkl", l, X).reshape(-1, 9), l]))
             k = self.lidx[v]
             if len(k):
-                with_v = self.posed.copy()
-                with_v[v] = True
-                ok = np.isfinite(self.L0[k, 0]) & ~self.bad_l[k] & (self.seen_l[k][:, with_v].sum(1) >= 3)
+                ok = np.isfinite(self.E[k, 0, 0]) & ~self.bad_l[k] & (self.seen_l[k][:, self.posed].sum(1) >= 3)
                 l = self.ll[v][ok]
-                rows.append(np.hstack([np.einsum("nk,nl->nkl", l, self.L0[k[ok]]).reshape(-1, 9), l]))
-                rows.append(np.hstack([np.einsum("nk,nl->nkl", l, self.Ld[k[ok]]).reshape(-1, 9), 0 * l]))
+                l = l / np.linalg.norm(l[:, :2], axis=1, keepdims=True)     # rows in units of image distance
+                for e in (0, 1):
+                    rows.append(np.hstack([np.einsum("nk,nl->nkl", l, self.E[k[ok], e]).reshape(-1, 9), l]))
         return np.vstack(rows), int(use.sum()) + (int(ok.sum()) if self.use_lines and len(k) else 0)
 
     def resect(self, v: int) -> bool:
@@ -407,7 +468,7 @@ def factorize(ds: Dataset, reference: int = 0, use_lines: bool = True, eps: floa
                                       (" (and too few lines)" if use_lines else "") + f"; adding it by the rank "
                                       f"condition needs {MIN_RESECTION} features")
         st.triangulate(a)
-    iterations, change, converged, rounds = 0, np.inf, False, []
+    iterations, change, converged, rounds, best = 0, np.inf, False, [], None
     for rnd in range(TRIM_ROUNDS + 1):
         converged = False
         for _ in range(max_iter):
@@ -430,18 +491,25 @@ def factorize(ds: Dataset, reference: int = 0, use_lines: bool = True, eps: floa
             new_p = (ep > REJECT_SIGMAS * sigma) & ~st.bad_p
             new_l = (el > REJECT_SIGMAS * sigma) & ~st.bad_l
         rounds.append({"iterations": iterations, "change": change, "sigma_px": sigma,
-                       "rejected": int(new_p.sum() + new_l.sum())})
+                       "rejected": int(new_p.sum() + new_l.sum()), "converged": converged})
+        if best is None or sigma < best[0]:
+            best = (sigma, rnd, st.snapshot(), st.bad_p | new_p, st.bad_l | new_l, converged, change)
         if rnd == TRIM_ROUNDS or (not new_p.any() and not new_l.any()):
             break                                 # a track is set aside only if the alternation runs again
         st.bad_p |= new_p
         st.bad_l |= new_l
+    # the round whose motion explains its kept tracks best (least robust reprojection error) is the result: on
+    # the corridor the alternation slides after its second round (robust sigma 0.96 -> 6.2 px)
+    sigma, kept_round, snap, bad_p, bad_l, converged, change = best
+    st.restore(snap)
+    st.bad_p, st.bad_l = bad_p, bad_l
     # re-express in the reference view's frame: X_r = R_r X + T_r, x_i ~ R_i R_r^T X_r + (T_i - R_i R_r^T T_r)
     Rr, Tr = st.R[reference], st.T[reference]
     Rs = np.einsum("vij,kj->vik", st.R, Rr)
     Ts = st.T - np.einsum("vij,j->vi", Rs, Tr)
     return Factorization(reference, (a, b), Rs, Ts, st.X @ Rr.T + Tr, st.L0 @ Rr.T + Tr, st.Ld @ Rr.T, iterations,
                          change, converged, np.flatnonzero(st.bad_p).tolist(), np.flatnonzero(st.bad_l).tolist(),
-                         len(inc), rounds[-1]["sigma_px"], time.perf_counter() - t0, rounds)
+                         len(inc), sigma, time.perf_counter() - t0, rounds)
 
 
 def lines_for_motion(obs: Observations, R: np.ndarray, T: np.ndarray, reference: int) -> tuple:
