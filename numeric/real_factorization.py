@@ -33,8 +33,9 @@ first of the pair that shares the most point tracks) and is re-expressed in the 
 * Robustness: after the alternation converges, every track whose largest reprojection error exceeds
   ``REJECT_SIGMAS`` times a robust pixel noise level (1.4826 x the median of the tracks' largest errors) is set
   aside, and the alternation runs again, until no track is set aside (at most ``TRIM_ROUNDS`` passes). The result
-  is the pass whose robust noise level is least (on the corridor the later passes slide: 0.96 px in the second,
-  6.2 px in the fifth, the rotation of the last view 45 degrees off); its own flagged tracks count as rejected. The start
+  is the pass whose robust noise level is least, and the passes stop at the first one worse than an earlier one
+  (on the corridor, run to the end, the later passes slide: 0.96 px in the second, 6.2 px in the fifth, the
+  rotation of the last view 45 degrees off); the kept pass's own flagged tracks count as rejected. The start
   pair is made robust by least median of squares, then trimmed the same way (Sampson distance).
 """
 from __future__ import annotations
@@ -494,6 +495,8 @@ def factorize(ds: Dataset, reference: int = 0, use_lines: bool = True, eps: floa
                        "rejected": int(new_p.sum() + new_l.sum()), "converged": converged})
         if best is None or sigma < best[0]:
             best = (sigma, rnd, st.snapshot(), st.bad_p | new_p, st.bad_l | new_l, converged, change)
+        elif sigma > best[0]:
+            break                                 # a pass worse than an earlier one: the alternation is sliding
         if rnd == TRIM_ROUNDS or (not new_p.any() and not new_l.any()):
             break                                 # a track is set aside only if the alternation runs again
         st.bad_p |= new_p

@@ -6,7 +6,8 @@ t])``, so any subset of levels reproduces the same trials. Methods, all on the s
 (Hartley-normalised, projected onto the essential matrices, cheirality; its structure from the two-view depths),
 and Algorithm 1 with ``points`` only and with ``mixed`` features, both started from that eight-point estimate (as
 in the paper). ``bundle-adjustment`` (:mod:`numeric.bundle`, maximum likelihood over motions and corners with the
-edges through their corners, started from Algorithm 1 with mixed features) is the practitioner's reference, and
+edges through their corners, the least cost from the six starts of :func:`bundle_adjustment`) is the
+practitioner's reference, and
 :func:`cramer_rao_level` the bound any unbiased estimator's RMS error must exceed. Errors, as in the paper: rotation the angle of ``R R~^T`` in degrees (the paper's
 ``arccos((tr(R R~^T) - 1) / 2)``, computed as ``atan2`` of its sine and cosine, which has no floor near 0), translation
 the angle between T and T~ in degrees, structure ``100 |alpha - alpha~| / |alpha|`` percent. Every trial is kept: its
