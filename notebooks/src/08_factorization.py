@@ -76,8 +76,8 @@ for name, res in (("points only", algorithm1(p0, None)), ("mixed", algorithm1(p0
 # %% [markdown]
 # The experiment itself, from its results file: `docs/experiment/` is the committed run of
 # `mvrank simulate --trials 1000 --gzip-trials --out docs/experiment` (the paper's 1000 trials at 0..5 px, the
-# eight-point algorithm, Algorithm 1 with points only and with mixed features, and bundle adjustment started from
-# Algorithm 1; about 5 minutes on 2 cores). `tests/test_experiment.py` recomputes its first trials and every summary
+# eight-point algorithm, Algorithm 1 with points only and with mixed features, and bundle adjustment from six
+# starts; 25 minutes on 2 cores). `tests/test_experiment.py` recomputes its first trials and every summary
 # from its trials, so the file is this code's output. Figs. 14 and 15 redrawn from it: medians with the
 # interquartile band, and each method's own Cramer-Rao bound (the information it uses: two views' points for the
 # eight-point algorithm, four views' points, four views' points and lines) in the same statistic, the median error
@@ -113,8 +113,11 @@ assert all(rows[m, 0.0]["rotation_deg"]["median"] < 1e-5 for m in cfg["methods"]
 # %% [markdown]
 # Mixed against points, trial by trial on the same noisy data (the paired comparison in the results file: the median
 # of `e_points - e_mixed` with a bootstrap 95 % interval). The ledger decides C38 from its own run (another seed);
-# this run says the same where its interval excludes 0. Bundle adjustment is far better than either below 5 px, and at
-# 5 px it converges in only a minority of trials, started from an Algorithm 1 that has itself mostly not converged:
+# this run says the same where its interval excludes 0. Bundle adjustment is far better than either at every level.
+# From one start it would often end in a spurious minimum at 4-5 px (an edge whose image collapses to a point, or the
+# pure-rotation minimum); it keeps the least cost over six starts (Algorithm 1 mixed and points, the pairwise
+# eight-point; each directly and after the points alone), and each trial records whether that reached the minimum
+# of an oracle, the same solver started at the true scene:
 
 # %%
 with gzip.open(DOCS / "experiment" / "trials.jsonl.gz", "rt") as fh:
@@ -126,13 +129,16 @@ for px in levels[1:]:
     cell = paired[f"rotation 1-2 at {px} px"]
     print(f"rotation 1-2 at {px:g} px: median difference {cell['median difference']:.3f} deg, 95 % interval "
           f"[{cell['ci95'][0]:.3f}, {cell['ci95'][1]:.3f}]: {cell['verdict']}")
-ba = [t for t in trials if t["method"] == "bundle-adjustment" and t["point_noise_px"] == 5.0]
-print(f"bundle adjustment at 5 px: {sum(t['converged'] for t in ba)} of {len(ba)} trials converged")
+for px in levels[1:]:
+    ba = [t for t in trials if t["method"] == "bundle-adjustment" and t["point_noise_px"] == px]
+    print(f"bundle adjustment at {px:g} px: reached the oracle's minimum in {sum(t['reached'] for t in ba)} of "
+          f"{len(ba)} trials, converged in {sum(t['converged'] for t in ba)}")
 assert len(trials) == cfg["trials"] * len(levels) * len(cfg["methods"])
 assert "points better" not in verdicts
 assert all(rows["bundle-adjustment", px]["rotation_deg"]["median"] < rows["mixed", px]["rotation_deg"]["median"] / 3
-           for px in levels[1:-1])
-assert rows["bundle-adjustment", 5.0]["converged_share"] < 0.5
+           for px in levels[1:])
+assert all(sum(t["reached"] for t in trials if t["method"] == "bundle-adjustment" and t["point_noise_px"] == px)
+           >= 0.9 * cfg["trials"] for px in levels)
 
 # %% [markdown]
 # ## The ledger for this part
