@@ -80,8 +80,10 @@ def to_markdown(config: dict, rows: list[dict]) -> str:
     for r in rows:
         if key(r) != current:
             current = key(r)
+            inc = "; ".join(f"{k} " + ", ".join("".join(map(str, S)) for S in v)
+                            for k, v in r.get("incidence", {}).items() if v) or "no three centres collinear, no four coplanar"
             out += ["", f"## {r['family']}{':' + r['pattern'] if r['pattern'] else ''}, m = {r['views']}, "
-                    f"{r['cameras']} cameras", "",
+                    f"{r['cameras']} cameras ({inc})", "",
                     "| d | monomials | dim I(V)_d | minors | classical | by views <=2 / <=3 | new generators | certified |",
                     "|---|---|---|---|---|---|---|---|"]
         bv = r["dim_multilinear_by_views"]
@@ -98,14 +100,15 @@ def to_markdown(config: dict, rows: list[dict]) -> str:
 
 def run(args, parse_views, run_pool, bar, progress, UsageError) -> int:
     from numeric import catalogue as ct
-    from numeric.arrangements import ARRANGEMENTS
+    from numeric.arrangements import views_needed
     from theory.families import FAMILIES
     from theory.pieces import field_name
 
     from .output import check_out_dir, guard_complete_run, manifest, write_atomically
     families = _choices(args.family, FAMILIES, "--family", UsageError)
-    arrangements = _choices(args.cameras, ARRANGEMENTS, "--cameras", UsageError)
-    views = sorted({v for text in (args.views or []) for v in parse_views(text)}) or list(ct.DEFAULT_VIEWS)
+    arrangements = _arrangements(args.cameras, UsageError)
+    views = sorted({v for text in (args.views or []) for v in parse_views(text)}) or \
+        sorted(set(ct.DEFAULT_VIEWS) | {n for a in arrangements if (n := views_needed(a)[1])})
     formats = ["md", "json", "csv"] if args.format == "all" else [args.format]
     complete = not (args.family or args.cameras or args.views or args.max_degree is not None
                     or args.max_monomials != ct.MAX_MONOMIALS or args.seed != ct.DEFAULT_SEED)
@@ -158,7 +161,8 @@ def run(args, parse_views, run_pool, bar, progress, UsageError) -> int:
         for t in todo:
             for c in results[t]["certificates"]:
                 r = c["row"]
-                name = f"{r['family']}{'-' + r['pattern'] if r['pattern'] else ''}_m{r['views']}_{r['cameras']}_" \
+                arr = r["cameras"].replace("/", "_").replace(":", "-")
+                name = f"{r['family']}{'-' + r['pattern'] if r['pattern'] else ''}_m{r['views']}_{arr}_" \
                        f"{''.join(map(str, r['multidegree']))}.json"
                 certs[cert_dir / name] = json.dumps(c, indent=1) + "\n"
         write_atomically({**certs, cert_dir / "recheck.py": RECHECK})
@@ -166,6 +170,22 @@ def run(args, parse_views, run_pool, bar, progress, UsageError) -> int:
     progress(f"{len(rows)} rows ({len(rows) - uncertified} certified over QQ) from {len(todo)} tasks in "
              f"{time.perf_counter() - t0:.1f} s with {args.jobs} job(s)")
     return 0
+
+
+def _arrangements(given, UsageError) -> tuple:
+    """The ``--cameras`` values (comma-separated or repeated; a file name is one value), each checked now: an
+    unknown name or a bad file is one line (exit 2), before any work."""
+    from numeric.arrangements import ARRANGEMENTS, ArrangementError, parse, read_cameras
+    if not given:
+        return tuple(ARRANGEMENTS)
+    names = [n for chunk in given for n in (chunk.split(",") if not chunk.endswith(".json") else [chunk])]
+    for n in names:
+        try:
+            if parse(n)[0] == "file":
+                read_cameras(n)
+        except ArrangementError as e:
+            raise UsageError(f"--cameras: {e}") from None
+    return tuple(dict.fromkeys(names))
 
 
 def _choices(given, allowed, flag, UsageError):
@@ -180,7 +200,7 @@ def _choices(given, allowed, flag, UsageError):
 
 def add_parser(sub, jobs, help_text, func, int_in):
     """The ``ideals`` subcommand; ``int_in`` is the command's validator of integer options (no import of the CLI)."""
-    from numeric.arrangements import ARRANGEMENTS
+    from numeric.arrangements import SPEC_HELP
     from numeric.catalogue import DEFAULT_SEED, MAX_MONOMIALS
     from theory.families import FAMILIES
     _degree, _cap = int_in("--max-degree", 1, 4), int_in("--max-monomials", 10, 20000)
@@ -188,8 +208,8 @@ def add_parser(sub, jobs, help_text, func, int_in):
     i.add_argument("--family", action="append", help="a family (repeatable or comma-separated): "
                    f"{', '.join(FAMILIES)} (default: all)")
     i.add_argument("--views", action="append", help="views m: N, A..B or A,B (repeatable; default: 2, 3, 4)")
-    i.add_argument("--cameras", action="append", help=f"camera arrangements: {', '.join(ARRANGEMENTS)} (repeatable or "
-                   "comma-separated; default: all)")
+    i.add_argument("--cameras", action="append", help=f"camera arrangements: {SPEC_HELP} (repeatable or "
+                   "comma-separated; default: the presets)")
     i.add_argument("--max-degree", type=_degree, help="largest degree per view D (default: 2 for m <= 3, 1 for m >= 4)")
     i.add_argument("--max-monomials", type=_cap, default=MAX_MONOMIALS, help="skip (and list) pieces with more "
                    f"monomials than this, 10..20000 (default: {MAX_MONOMIALS})")

@@ -4,11 +4,23 @@
 * ``collinear``: every centre on one line through ``o_1`` (Cor. 2's degenerate motion);
 * ``three-collinear``: ``o_1, o_2, o_3`` on one line, the other centres generic (needs m >= 3);
 * ``coplanar``: every centre on one plane through ``o_1`` (Cor. 4);
-* ``affine``: generic centres, ``R_i`` a random invertible integer matrix, not a rotation (footnote 6: ``K R``).
+* ``affine``: generic centres, ``R_i`` a random invertible integer matrix, not a rotation (footnote 6: ``K R``);
+* ``collinear:K``: the first K centres (``o_1`` included) on one line, the others generic (K >= 3; ``collinear:m``
+  is ``collinear``, ``collinear:3`` the centres of ``three-collinear``, drawn from another seed);
+* ``coplanar:K``: the first K centres on one plane, the others generic (K >= 4);
+* a ``.json`` file: the user's cameras, exact (:func:`read_cameras`).
 
-Each arrangement also draws a plane ``pi X = 0`` with ``pi^2 != 0`` (not through ``o_1``) for the plane families.
+Each arrangement also draws a plane ``pi X = 0`` with ``pi^2 != 0`` (not through ``o_1``) for the plane families,
+unless a file gives one. :func:`incidence` states which centres are coincident, collinear or coplanar, so that
+rows of different arrangements can be compared.
 """
 from __future__ import annotations
+
+import itertools
+import json
+import re
+from fractions import Fraction
+from pathlib import Path
 
 import sympy as sp
 
@@ -25,10 +37,47 @@ class ArrangementError(ValueError):
     pass
 
 
+PARAMETRISED = {"collinear": 3, "coplanar": 4}     # collinear:K, coplanar:K and the least meaningful K
+SPEC_HELP = f"{', '.join(ARRANGEMENTS)}, collinear:K, coplanar:K, or a cameras .json file"
+
+
+def parse(spec: str) -> tuple[str, int | None]:
+    """``(kind, K)`` of an arrangement: a preset name with K None, ``collinear``/``coplanar`` with K, or ``"file"``
+    (K None); an unknown or meaningless one is an :class:`ArrangementError` (one line)."""
+    if spec in ARRANGEMENTS:
+        return spec, None
+    mt = re.fullmatch(r"(collinear|coplanar):(\d+)", spec)
+    if mt:
+        kind, k = mt.group(1), int(mt.group(2))
+        if k < PARAMETRISED[kind]:
+            raise ArrangementError(f"{spec}: {kind}:K needs K >= {PARAMETRISED[kind]} (fewer centres are always {kind})")
+        return kind, k
+    if spec.endswith(".json"):
+        return "file", None
+    raise ArrangementError(f"unknown camera arrangement {spec!r}; choose from {SPEC_HELP}")
+
+
+def views_needed(spec: str) -> tuple[int, int | None]:
+    """The least number of views the arrangement needs, and the exact number for a file (else None)."""
+    kind, k = parse(spec)
+    if kind == "file":
+        n = len(read_cameras(spec)[0]) + 1
+        return n, n
+    return (k if k else MIN_VIEWS.get(kind, 2)), None
+
+
 def cameras(name: str, m: int, seed: int) -> tuple[dict[int, Camera], tuple[sp.Matrix, sp.Expr]]:
-    """Cameras ``2..m`` and a plane ``(pi^1, pi^2)`` for the arrangement ``name``."""
-    if name not in ARRANGEMENTS:
-        raise ArrangementError(f"unknown camera arrangement {name!r}; choose from {', '.join(ARRANGEMENTS)}")
+    """Cameras ``2..m`` and a plane ``(pi^1, pi^2)`` for the arrangement ``name`` (see the module docstring)."""
+    kind, k = parse(name)
+    if kind == "file":
+        cams, plane = read_cameras(name)
+        if len(cams) + 1 != m:
+            raise ArrangementError(f"{name}: {len(cams) + 1} cameras, not {m}")
+        return cams, plane if plane is not None else (ExactDraw(seed).nonzero().T, ExactDraw(seed).nonzero_number())
+    if k is not None:
+        if m < k:
+            raise ArrangementError(f"{name} needs at least {k} views")
+        return _first_k(kind, k, m, ExactDraw(seed))
     if m < MIN_VIEWS.get(name, 2):
         raise ArrangementError(f"{name} needs at least {MIN_VIEWS[name]} views")
     draw = ExactDraw(seed)
@@ -68,3 +117,138 @@ def cameras(name: str, m: int, seed: int) -> tuple[dict[int, Camera], tuple[sp.M
 
 def _centres(cams):
     return [-c.R.inv() * c.T for c in cams.values()]
+
+
+def _first_k(kind: str, k: int, m: int, draw: ExactDraw):
+    """Centres ``o_1 = 0, o_2 .. o_k`` distinct on a line (``collinear``) or a plane (``coplanar``) through ``o_1``,
+    in general position within it; ``o_{k+1} .. o_m`` drawn off it and in general position; random rotations."""
+    a = draw.nonzero()
+    b = draw.nonzero()
+    while hat(a) * b == sp.zeros(3, 1):
+        b = draw.nonzero()
+    chosen = [sp.zeros(3, 1)]
+    while len(chosen) < m:
+        inside = len(chosen) < k
+        c = draw.nonzero_number() * a if kind == "collinear" and inside else \
+            (draw.number(-4, 4) * a + draw.number(-4, 4) * b if inside else draw.nonzero())
+        trial = chosen + [c]
+        want = _structure_of(trial, k, kind)
+        if incidence_of(trial) == want:
+            chosen.append(c)
+    plane = (draw.nonzero().T, draw.nonzero_number())
+    return {i: camera_at(c, draw) for i, c in enumerate(chosen[1:], start=2)}, plane
+
+
+
+def _affine_rank(pts: list) -> int:
+    return sp.Matrix.hstack(*[p - pts[0] for p in pts[1:]]).rank() if len(pts) > 1 else 0
+
+
+def incidence_of(centres: list) -> dict:
+    """The incidence structure of centres ``o_1 .. o_m`` (exact): the maximal sets (1-based views) of coincident
+    centres, of at least three collinear ones, and of at least four coplanar ones that are not collinear."""
+    n = len(centres)
+    found: dict = {"coincident": [], "collinear": [], "coplanar": []}
+    for size in range(n, 1, -1):
+        for S in itertools.combinations(range(n), size):
+            r = _affine_rank([centres[i] for i in S])
+            kind = "coincident" if r == 0 else "collinear" if r == 1 and size >= 3 else \
+                "coplanar" if r == 2 and size >= 4 else None
+            if kind and not any(set(S) <= set(T) for T in found[kind]):
+                found[kind].append(S)
+    return {k: sorted([i + 1 for i in S] for S in v) for k, v in found.items()}
+
+
+def _structure_of(prefix: list, k: int, kind: str) -> dict:
+    """What :func:`_first_k` wants of its first ``len(prefix)`` centres: the K on their line or plane, and nothing
+    else but what that forces (a line and any other centre are coplanar)."""
+    n, kk = len(prefix), min(len(prefix), k)
+    if kind == "collinear":
+        return {"coincident": [], "collinear": [list(range(1, kk + 1))] if kk >= 3 else [],
+                "coplanar": [list(range(1, k + 1)) + [j] for j in range(k + 1, n + 1)]}
+    return {"coincident": [], "collinear": [], "coplanar": [list(range(1, kk + 1))] if kk >= 4 else []}
+
+
+def incidence(cams: dict[int, Camera]) -> dict:
+    """:func:`incidence_of` the centres of ``[I, 0]`` and ``cams`` (views 2..m)."""
+    return incidence_of([sp.zeros(3, 1)] + _centres(dict(sorted(cams.items()))))
+
+
+def _exact(v, where: str):
+    """A JSON number (read exactly as written: ``0.1`` is 1/10, never a float) or a string holding a rational
+    (``"5/13"``, ``"0.25"``, ``"1e-3"``) as a sympy Rational."""
+    if isinstance(v, bool) or not isinstance(v, (int, str, Fraction)):
+        raise ArrangementError(f"{where}: {v!r} is not a number")
+    try:
+        f = Fraction(v.strip()) if isinstance(v, str) else Fraction(v)
+    except (ValueError, ZeroDivisionError):
+        raise ArrangementError(f"{where}: {v!r} is not a rational number") from None
+    return sp.Rational(f.numerator, f.denominator)
+
+
+def _matrix(v, rows: int, cols: int, where: str) -> sp.Matrix:
+    if cols == 1 and isinstance(v, list) and len(v) == rows and not any(isinstance(x, list) for x in v):
+        return sp.Matrix([_exact(x, f"{where}[{i}]") for i, x in enumerate(v)])
+    if not (isinstance(v, list) and len(v) == rows and all(isinstance(r, list) and len(r) == cols for r in v)):
+        raise ArrangementError(f"{where}: expected {rows} x {cols}" if cols > 1 else f"{where}: expected {rows} numbers")
+    return sp.Matrix([[_exact(x, f"{where}[{i}][{j}]") for j, x in enumerate(r)] for i, r in enumerate(v)])
+
+
+def read_cameras(path: str) -> tuple[dict[int, Camera], tuple[sp.Matrix, sp.Expr] | None]:
+    """Cameras from a JSON file, every number exact (JSON numbers read as written, or strings ``"p/q"``)::
+
+        {"cameras": [{"P": [[..4..], [..4..], [..4..]]} | {"R": 3x3, "T": [3]} | {"R": 3x3, "centre": [3]}, ...],
+         "plane": {"normal": [3], "offset": x}}              (optional: else drawn from the seed)
+
+    at least two cameras, each ``[A | b]`` with ``A`` invertible (``R`` need not be a rotation: an uncalibrated
+    ``K R`` is allowed, footnote 6). The first need not be ``[I, 0]``: the world frame is changed to make it so,
+    ``H = [[A_1^-1, -A_1^-1 b_1], [0, 1]]``, which maps the multiview variety onto itself; the plane ``pi X + pi^2 =
+    0`` is moved with it. Returns cameras ``2..m`` in that frame and the plane (or None)."""
+    where = Path(path).name
+    try:
+        doc = json.loads(Path(path).read_text(), parse_float=Fraction)
+    except FileNotFoundError:
+        raise ArrangementError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ArrangementError(f"{path}: cannot read it ({e.__class__.__name__})") from None
+    except json.JSONDecodeError as e:
+        raise ArrangementError(f"{where}:{e.lineno}: not JSON ({e.msg})") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("cameras"), list):
+        raise ArrangementError(f"{where}: expected an object with a list \"cameras\"")
+    extra = set(doc) - {"cameras", "plane"}
+    if extra:
+        raise ArrangementError(f"{where}: unknown key {sorted(extra)[0]!r} (expected cameras, plane)")
+    if not 2 <= len(doc["cameras"]) <= MAX_FILE_VIEWS:
+        raise ArrangementError(f"{where}: {len(doc['cameras'])} cameras; 2 to {MAX_FILE_VIEWS} are allowed")
+    Ps = []
+    for i, c in enumerate(doc["cameras"], start=1):
+        w = f"{where}: camera {i}"
+        if not isinstance(c, dict) or set(c) not in ({"P"}, {"R", "T"}, {"R", "centre"}):
+            raise ArrangementError(f"{w}: expected {{\"P\"}}, {{\"R\", \"T\"}} or {{\"R\", \"centre\"}}")
+        if "P" in c:
+            P = _matrix(c["P"], 3, 4, f"{w} P")
+        else:
+            R = _matrix(c["R"], 3, 3, f"{w} R")
+            T = _matrix(c["T"], 3, 1, f"{w} T") if "T" in c else -R * _matrix(c["centre"], 3, 1, f"{w} centre")
+            P = R.row_join(T)
+        if P[:, :3].det() == 0:
+            raise ArrangementError(f"{w}: its left 3 x 3 block is singular (a camera at infinity is not supported)")
+        Ps.append(P)
+    A1inv = Ps[0][:, :3].inv()
+    H = A1inv.row_join(-A1inv * Ps[0][:, 3]).col_join(sp.Matrix([[0, 0, 0, 1]]))
+    cams = {i: Camera((P * H)[:, :3], (P * H)[:, 3]) for i, P in enumerate(Ps[1:], start=2)}
+    plane = None
+    if "plane" in doc:
+        pl = doc["plane"]
+        if not isinstance(pl, dict) or set(pl) != {"normal", "offset"}:
+            raise ArrangementError(f"{where}: plane: expected {{\"normal\": [3], \"offset\": x}}")
+        row = _matrix(pl["normal"], 3, 1, f"{where}: plane normal").T.row_join(
+            sp.Matrix([[_exact(pl["offset"], f"{where}: plane offset")]])) * H
+        if row[0, 3] == 0:
+            raise ArrangementError(f"{where}: the plane passes through camera 1's centre (the plane families need "
+                                   "pi^2 != 0)")
+        plane = (row[:, :3], row[0, 3])
+    return cams, plane
+
+
+MAX_FILE_VIEWS = 8

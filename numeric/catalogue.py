@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from theory import pieces as pc
 from theory.families import FAMILIES, PER_FEATURE, build, patterns
 
-from .arrangements import ARRANGEMENTS, MIN_VIEWS, cameras
+from .arrangements import ARRANGEMENTS, cameras, incidence, views_needed
 
 DEFAULT_SEED = 2004
 MAX_MONOMIALS = 1000  # default cap per piece (the corner's (1,1,1) has 12^3 = 1728); --max-monomials
@@ -65,8 +65,12 @@ def tasks(families=FAMILIES, views=DEFAULT_VIEWS, arrangements=ARRANGEMENTS, max
     for fam in families:
         for m in views:
             for arr in arrangements:
-                if m < MIN_VIEWS.get(arr, 2):
-                    skipped.append({"family": fam, "cameras": arr, "views": m, "reason": f"{arr} needs m >= 3"})
+                least, exact = views_needed(arr)
+                if exact is not None and m != exact:
+                    skipped.append({"family": fam, "cameras": arr, "views": m, "reason": f"{arr} has {exact} cameras"})
+                    continue
+                if m < least:
+                    skipped.append({"family": fam, "cameras": arr, "views": m, "reason": f"{arr} needs m >= {least}"})
                     continue
                 pats = patterns(fam, m)
                 if not pats:
@@ -149,7 +153,7 @@ def run_task(task: Task) -> dict:
                "multidegree": list(d), "monomials": n, "dim_ideal": piece.dim_ideal, "dim_minors": dim_minors,
                "dim_multilinear": by_views["4"], "dim_multilinear_by_views": by_views,
                "new_generators": piece.dim_ideal - lower_dim, "field": pc.field_name(), "certified": certified,
-               "samples": piece.samples, "seed": task.seed,
+               "incidence": incidence(cams), "samples": piece.samples, "seed": task.seed,
                "camera_seed": seed_of(task.cameras, task.views, task.seed),
                "sample_seed": seed_of(task.label, task.cameras, task.views, task.seed)}
         for key in ("dim_minors", "dim_multilinear", "new_generators"):

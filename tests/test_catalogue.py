@@ -177,7 +177,7 @@ def test_certificates_recheck_with_sympy_and_a_tampered_one_fails(small_run, tmp
 
 @pytest.mark.parametrize("argv,msg", [
     (["ideals", "--family", "planes"], "unknown 'planes'"),
-    (["ideals", "--cameras", "orbit"], "unknown 'orbit'"),
+    (["ideals", "--cameras", "orbit"], "unknown camera arrangement 'orbit'"),
     (["ideals", "--views", "1"], "at least 2 views"),
     (["ideals", "--max-degree", "0"], "--max-degree"),
     (["ideals", "--family", "points", "--views", "2", "--cameras", "three-collinear"], "nothing to compute"),
