@@ -8,6 +8,9 @@ here). Per row (:mod:`theory.pieces`):
 * ``dim_minors``: the piece of the ideal of the minors of order ``rank_bound + 1`` of the family's matrix;
 * ``dim_multilinear``: of all classical constraints (:mod:`theory.families`), and ``dim_multilinear_by_views``
   of those involving at most ``k`` views (``k = 1 .. 4``);
+* ``dim_kfocal`` (points) and ``dim_planes`` (lines): of the literature's determinantal generators
+  (:func:`theory.families._determinantal`: the k-focals, the 3 x 3 minors of the back-projected planes); None for
+  the other families;
 * ``new_generators``: minimal generators of ``I(V)`` in degree ``d``.
 
 Generated dimensions are ranks over GF(p): lower bounds of the ranks over QQ, equal to them when they reach the
@@ -102,6 +105,7 @@ def run_task(task: Task) -> dict:
     minor_deg = [pc.poly_multidegree(f, groups) for f in inst.minors]
     classical = {k: [(f, pc.poly_multidegree(f, groups)) for f in fs] for k, fs in inst.classical.items()}
     known, known_deg = _verified(inst, minor_deg, classical) if task.certify else ([], [])
+    determinantal = {name: (fs, [pc.poly_multidegree(f, groups) for f in fs]) for name, fs in inst.determinantal.items()}
     done: dict = {}
     rows, skipped, certificates = [], [], []
     for d in multidegrees(len(groups), task.max_degree):
@@ -140,6 +144,8 @@ def run_task(task: Task) -> dict:
                 last = pc.span_rank(pc.generated_vectors([f for f, _ in acc], [g for _, g in acc], d, groups, index,
                                                          nvars))
             by_views[str(k)] = last
+        det_dims = {name: pc.span_rank(pc.generated_vectors(fs, ds, d, groups, index, nvars))
+                    for name, (fs, ds) in determinantal.items()}
         certified = None
         if task.certify:
             certified = known_dim == piece.dim_ideal
@@ -152,12 +158,13 @@ def run_task(task: Task) -> dict:
         row = {"family": task.family, "pattern": task.pattern, "views": task.views, "cameras": task.cameras,
                "multidegree": list(d), "monomials": n, "dim_ideal": piece.dim_ideal, "dim_minors": dim_minors,
                "dim_multilinear": by_views["4"], "dim_multilinear_by_views": by_views,
+               "dim_kfocal": det_dims.get("k-focal"), "dim_planes": det_dims.get("planes"),
                "new_generators": piece.dim_ideal - lower_dim, "field": pc.field_name(), "certified": certified,
                "incidence": incidence(cams), "samples": piece.samples, "seed": task.seed,
                "camera_seed": seed_of(task.cameras, task.views, task.seed),
                "sample_seed": seed_of(task.label, task.cameras, task.views, task.seed)}
-        for key in ("dim_minors", "dim_multilinear", "new_generators"):
-            if not 0 <= row[key] <= row["dim_ideal"]:
+        for key in ("dim_minors", "dim_multilinear", "new_generators", "dim_kfocal", "dim_planes"):
+            if row[key] is not None and not 0 <= row[key] <= row["dim_ideal"]:
                 raise AssertionError(f"{task} {d}: {key} = {row[key]} outside 0..dim_ideal = {row['dim_ideal']}")
         rows.append(row)
         if task.keep_certificates and certified:

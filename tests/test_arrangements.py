@@ -130,3 +130,22 @@ def test_four_of_five_collinear_centres_add_a_line_generator_in_the_degree_of_th
         assert c[d]["new_generators"] == 0 and c[d]["dim_multilinear"] == c[d]["dim_ideal"], d
     assert all(r["certified"] for r in c.values())
     assert c[(1, 1, 1, 1, 0)]["incidence"]["collinear"] == [[1, 2, 3, 4]]
+
+
+def test_the_literatures_generator_sets_side_by_side():
+    """The k-focals generate every computed piece of the point ideal, on generic and collinear centres (the
+    k-focal generation of the multiview ideal for distinct centres: Aholt, Sturmfels and Thomas, "A Hilbert scheme
+    in computer vision", 2013); the 3 x 3 minors of the back-projected planes generate the line ideal's pieces at
+    generic cameras and miss the extra (1,1,1,1) generator of four collinear centres. The other families have no
+    such column."""
+    for arr in ("generic", "collinear"):
+        for m in (2, 3, 4):
+            for r in ct.run_task(ct.Task("points", None, arr, m, ct.default_degree(m), 2004))["rows"]:
+                assert r["dim_kfocal"] == r["dim_ideal"] and r["dim_planes"] is None, (arr, m, r["multidegree"])
+    rows = {a: {tuple(r["multidegree"]): r for r in ct.run_task(ct.Task("lines", None, a, 4, 1, 2004))["rows"]}
+            for a in ("generic", "collinear")}
+    assert all(r["dim_planes"] == r["dim_ideal"] for r in rows["generic"].values())
+    top = rows["collinear"][(1, 1, 1, 1)]
+    assert top["dim_planes"] == top["dim_ideal"] - 1 == 30 and top["new_generators"] == 1
+    other = ct.run_task(ct.Task("lines-through-point", None, "generic", 3, 1, 2004))["rows"]
+    assert all(r["dim_kfocal"] is None and r["dim_planes"] is None for r in other)

@@ -29,6 +29,8 @@ so the list is "every constraint of these shapes that the family satisfies".
 """
 from __future__ import annotations
 
+import dataclasses
+
 import itertools
 from dataclasses import dataclass
 from math import lcm
@@ -120,6 +122,7 @@ class Instance:
     rank_bound: int
     minors: list[Poly]
     classical: dict[int, list[Poly]]  # number of views involved -> constraints
+    determinantal: dict = dataclasses.field(default_factory=dict)  # the literature's generator sets, by name
 
     @property
     def label(self) -> str:
@@ -177,7 +180,44 @@ def build(family: str, m: int, cams: dict[int, Camera], plane=None, pattern: str
     inst = Instance(family, pattern, m, symbols, groups, variety, images, params, matrix, rank_bound,
                     [_ints(f) for f in minor_polys], {})
     inst.classical = _classical(inst, feats, vecs, P, plane, R, max_monomials)
+    inst.determinantal = _determinantal(inst, vecs, P, R)
     return inst
+
+
+DETERMINANTAL = {"points": "k-focal", "lines": "planes"}
+
+
+def _determinantal(inst: Instance, vecs, P, R) -> dict[str, list[Poly]]:
+    """The literature's determinantal generators, for the point and the line family:
+
+    * ``k-focal`` (points): for every set ``S`` of ``k = 2, 3, 4`` views, the maximal minors ((4 + k) x (4 + k)) of
+      the ``3k x (4 + k)`` matrix ``[P_i | x_i e_i^T]_{i in S}`` (the rows of N_p (14) for those views): the
+      bifocal, trifocal and quadrifocal constraints of Aholt, Sturmfels and Thomas, "A Hilbert scheme in computer
+      vision" (2013);
+    * ``planes`` (lines): the 3 x 3 minors of the 4 x m matrix ``[P_1^T l_1 .. P_m^T l_m]`` of the back-projected
+      planes, rank <= 2 when the planes meet in a line (the line multiview variety, Breiding, Duff, Gustafsson,
+      Rydell and Shehu 2023).
+
+    Each kept minor vanishes on the family's variety (checked); other families get none."""
+    name = DETERMINANTAL.get(inst.family)
+    if name is None:
+        return {}
+    m = inst.m
+    out: list[Poly] = []
+    if name == "k-focal":
+        for k in (2, 3, 4):
+            for S in itertools.combinations(range(1, m + 1), k):
+                blocks = []
+                for j, i in enumerate(S):
+                    cols = sp.zeros(3, k)
+                    cols[:, j] = sp.Matrix(vecs[(i, "p", 1)])
+                    blocks.append(P[i].row_join(cols))
+                out += [dict(mn.poly.items()) for mn in minors(sp.Matrix.vstack(*blocks), 4 + k, m, (R, None))]
+    else:
+        planes = sp.Matrix.hstack(*[P[i].T * sp.Matrix(vecs[(i, "l", 1)]) for i in range(1, m + 1)])
+        out = [dict(mn.poly.items()) for mn in minors(planes, 3, m, (R, None))]
+    kept = [_ints(f) for f in out]
+    return {name: [f for f in kept if f and inst.variety.vanishes(f)]}
 
 
 def _four_coplanar(params) -> list[sp.Matrix]:
