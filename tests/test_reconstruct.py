@@ -132,6 +132,21 @@ def test_committed_table_is_what_the_code_computes():
             assert b["errors"][key] == pytest.approx(a["errors"][key], rel=1e-6), (a["method"], key)
 
 
+def test_committed_markdown_is_the_json_rendered_with_its_goals():
+    """reconstruct.md is tools/reconstruct_table.py's rendering of reconstruct.json, goals section included: each goal
+    read from the table's own numbers (here: the corridor's mixed median against its eight-point median)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("reconstruct_table", ROOT / "tools" / "reconstruct_table.py")
+    rt = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rt)
+    doc = json.loads((ROOT / "docs" / "reconstruct" / "reconstruct.json").read_text())
+    md = (ROOT / "docs" / "reconstruct" / "reconstruct.md").read_text()
+    assert md == rt.to_markdown(doc)
+    med = {(d["dataset"], m["method"]): m["errors"]["median_rotation_deg"] for d in doc["datasets"] for m in d["methods"]}
+    line = next(ln for ln in md.splitlines() if ln.startswith("- corridor: Algorithm 1 (mixed)"))
+    assert ("missed by" in line) == (med["corridor", "mixed"] >= med["corridor", "eight-point"])
+
+
 def _ba_start(seed=21):
     ds = sd.sequence(seed=seed, m=5, n_points=60, n_lines=8, sigma_px=0.5, missing=0.2)
     obs = rf.Observations.of(ds)

@@ -42,7 +42,30 @@ def to_markdown(doc: dict) -> str:
             out.append(f"| {d['dataset']} | {m['method']}{miss} | {e['median_rotation_deg']:.3f} | "
                        f"{e['max_rotation_deg']:.3f} | {e['median_translation_deg']:.2f} | {st} | {m['iterations']} | "
                        f"{'yes' if m['converged'] else 'no'} | {m['rejected_tracks']} | {m['seconds']:.1f} |")
-    return "\n".join(out) + "\n"
+    return "\n".join(out + ["", "## The issue's goals, from this table", ""] + goals(doc)) + "\n"
+
+
+BA_GOAL_DEG, TABLE_GOAL_S = 0.05, 60.0
+
+
+def goals(doc: dict) -> list[str]:
+    """Each goal of the issue met or missed, with the margin, computed from the table (median rotation errors)."""
+    med = {(d["dataset"], m["method"]): m["errors"]["median_rotation_deg"] for d in doc["datasets"] for m in d["methods"]}
+    out = []
+    for d in doc["datasets"]:
+        s = d["dataset"]
+        v = med[s, "bundle-adjustment"]
+        out.append(f"- {s}: bundle adjustment {v:.3f} deg, goal <= {BA_GOAL_DEG:g}: "
+                   + ("met" if v <= BA_GOAL_DEG else f"**missed by {v - BA_GOAL_DEG:.3f}**"))
+        for method in ("points", "mixed"):
+            v, e8 = med[s, method], med[s, "eight-point"]
+            out.append(f"- {s}: Algorithm 1 ({method}) {v:.3f} deg against the pairwise eight-point's {e8:.3f}: "
+                       + ("better (met)" if v < e8 else f"**not better: missed by {v - e8:.3f}**"))
+    t = doc["seconds"]
+    out.append(f"- the whole table {t:.0f} s, goal <= {TABLE_GOAL_S:g} s: "
+               + ("met" if t <= TABLE_GOAL_S else f"**missed by {t - TABLE_GOAL_S:.0f} s**"))
+    out += ["", "Why a goal is missed, measured: the README's section *Motion from real features*."]
+    return out
 
 
 def main() -> int:
