@@ -149,3 +149,16 @@ def test_the_literatures_generator_sets_side_by_side():
     assert top["dim_planes"] == top["dim_ideal"] - 1 == 30 and top["new_generators"] == 1
     other = ct.run_task(ct.Task("lines-through-point", None, "generic", 3, 1, 2004))["rows"]
     assert all(r["dim_kfocal"] is None and r["dim_planes"] is None for r in other)
+
+
+def test_a_point_with_a_line_through_it_in_every_view():
+    """The family point-with-line (a point and one line through it, both seen in every view): in degree (1,1) only
+    the epipolar constraint; the classical constraints (epipolar, trifocal, the incidences l_i^T x_i = 0) generate
+    every computed piece, the minors of M^j (60) with one line none of the non-zero ones (measured on every
+    arrangement at m = 2, 3 by the default catalogue; checked here on generic and collinear:3)."""
+    for arr, m in (("generic", 2), ("collinear:3", 3)):
+        rows = ct.run_task(ct.Task("point-with-line", None, arr, m, 1, 2004))["rows"]
+        assert rows and all(r["certified"] and r["dim_multilinear"] == r["dim_ideal"] for r in rows), arr
+        assert all(r["dim_minors"] < r["dim_ideal"] for r in rows if r["dim_ideal"]), arr
+    two = {tuple(r["multidegree"]): r for r in ct.run_task(ct.Task("point-with-line", None, "generic", 2, 1, 2004))["rows"]}
+    assert two[(1, 1)]["dim_ideal"] == 1 and two[(1, 1)]["dim_multilinear_by_views"]["2"] == 1

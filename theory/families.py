@@ -18,6 +18,8 @@ cameras ``Pi_i = [R_i, T_i]`` (a camera scaled by a constant is the same camera;
   virtual features (48), rank <= 1. Its minors are multilinear in the eight images of two views (one degree per
   *feature* image), so this family is graded per feature image, and it is computed for m = 2 only;
 * ``corner``: a point and three lines (edges) through it, all seen in every view (60); ``M^j``, rank <= 1.
+* ``point-with-line``: a point and one line through it, both seen in every view (the joint image of a point-line
+  incidence); ``M^j`` (60) with one line, rank <= 1.
   With several features in one view each image gets its own scale parameter, so that a polynomial homogeneous in
   each view's variables vanishes on the variety only if it does for every rescaling of every feature.
 
@@ -48,7 +50,7 @@ from .pieces import Poly, Variety, poly_multidegree
 from .symbols import Camera, hat, line_coimage, point_image, reference_camera
 
 FAMILIES = ("points", "lines", "point-on-line", "mixed", "lines-through-point", "point-and-lines",
-            "coplanar-points", "coplanar-lines", "coplanar-4-points", "corner")
+            "coplanar-points", "coplanar-lines", "coplanar-4-points", "corner", "point-with-line")
 PER_FEATURE = ("coplanar-4-points",)  # graded by feature image, not by view
 PLANE_FAMILIES = ("coplanar-points", "coplanar-lines")
 
@@ -84,6 +86,8 @@ def _features(family: str, pattern: str | None, m: int) -> dict[int, list[tuple[
         return {1: [("p", None)], **{i: [("l", ("c", i))] for i in range(2, m + 1)}}
     if family == "corner":
         return {i: [("p", None)] + [("l", ("e", k)) for k in (1, 2, 3)] for i in range(1, m + 1)}
+    if family == "point-with-line":
+        return {i: [("p", None), ("l", ("e", 1))] for i in range(1, m + 1)}
     if family == "coplanar-4-points":
         return {i: [("p", k) for k in range(4)] for i in range(1, m + 1)}
     raise FamilyError(f"unknown family {family!r}")
@@ -273,8 +277,8 @@ def _matrix(family, pattern, feats, vecs, cams, plane, m):
         return M_l(ls, cams), 2
     if family == "point-and-lines":
         return M_pl(xs[1], ls, cams), 1
-    if family == "corner":
-        lines = {i: [vecs[(i, "l", k)] for k in (1, 2, 3)] for i in feats}
+    if family in ("corner", "point-with-line"):
+        lines = {i: [vecs[(i, "l", k)] for k in ((1, 2, 3) if family == "corner" else (1,))] for i in feats}
         return M_corner(xs, lines, cams), 1
     if family == "coplanar-4-points":
         return M_tilde_pl({i: [vecs[(i, "p", k)] for k in (1, 2, 3, 4)] for i in feats}, cams), 1
