@@ -19,6 +19,7 @@ certified ``dim_ideal``. Seeds: the cameras from ``seed_of(arrangement, m, seed)
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import random
 import zlib
@@ -92,7 +93,10 @@ def multidegrees(m: int, D: int, lowest: int = 1) -> list[tuple[int, ...]]:
     return sorted(ds, key=lambda d: (sum(d), d))
 
 
+@functools.lru_cache(maxsize=64)
 def instance_of(task: Task):
+    """The family's instance for the task (built once per process: the minors, classical constraints and k-focals
+    are exact and read-only)."""
     cams, plane = cameras(task.cameras, task.views, seed_of(task.cameras, task.views, task.seed))
     return build(task.family, task.views, cams, plane, task.pattern, task.max_monomials), cams, plane
 

@@ -132,6 +132,7 @@ def test_four_of_five_collinear_centres_add_a_line_generator_in_the_degree_of_th
     assert c[(1, 1, 1, 1, 0)]["incidence"]["collinear"] == [[1, 2, 3, 4]]
 
 
+@pytest.mark.slow
 def test_the_literatures_generator_sets_side_by_side():
     """The k-focals generate every computed piece of the point ideal, on generic and collinear centres (the
     k-focal generation of the multiview ideal for distinct centres: Aholt, Sturmfels and Thomas, "A Hilbert scheme

@@ -107,6 +107,7 @@ def test_every_method_recovers_the_noise_free_cube_scene():
                 assert v["p90"] < (1e-5 if key.startswith("rotation") else 1e-8), (method, key, v)
 
 
+@pytest.mark.slow   # 16-36 s since bundle adjustment runs six starts and the oracle per trial
 def test_bundle_adjustment_is_near_the_cramer_rao_bound_at_low_noise():
     """At 1 px, 30 trials: bundle adjustment's RMS rotation and translation errors are within a factor 1.6 of the
     Cramer-Rao bound (sampling spread of an RMS over 30 trials included), Algorithm 1's are more than 3 times it."""
