@@ -73,7 +73,10 @@ def cameras(name: str, m: int, seed: int) -> tuple[dict[int, Camera], tuple[sp.M
         cams, plane = read_cameras(name)
         if len(cams) + 1 != m:
             raise ArrangementError(f"{name}: {len(cams) + 1} cameras, not {m}")
-        return cams, plane if plane is not None else (ExactDraw(seed).nonzero().T, ExactDraw(seed).nonzero_number())
+        if plane is None:
+            draw = ExactDraw(seed)
+            plane = (draw.nonzero().T, draw.nonzero_number())
+        return cams, plane
     if k is not None:
         if m < k:
             raise ArrangementError(f"{name} needs at least {k} views")
