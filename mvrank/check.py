@@ -52,7 +52,8 @@ def cmd_check(args) -> int:
 
 
 def _check_dataset(args, path: Path) -> int:
-    """``mvrank check DIR``: every track of a measured dataset (exit 1 when any track is flagged)."""
+    """``mvrank check DIR``: every track of a measured dataset. Exit 0 once the check is done (flagged tracks are
+    results, not errors), 1 with ``--fail-on-flag`` when any track is flagged, 2 for bad input."""
     from numeric.measured.dataset import DatasetError
     from numeric.measured.readers import read_dataset
     from numeric.measured.track_check import check_dataset, render
@@ -60,20 +61,40 @@ def _check_dataset(args, path: Path) -> int:
     if args.tol is not None:
         raise UsageError("--tol is for a single scene; a dataset is decided by the noise model (--sigma-px, "
                          "--false-alarm)")
+    if args.write_filtered is not None:
+        out = Path(args.write_filtered)
+        if out.exists() and (not out.is_dir() or any(out.iterdir())):
+            raise UsageError(f"--write-filtered {out}: exists and is not an empty directory")
     t0 = time.perf_counter()
     try:
-        ds = read_dataset(path)
+        ds = read_dataset(path, args.max_model_bytes)
     except DatasetError as e:
         raise UsageError(str(e)) from None
     res = check_dataset(ds, args.sigma_px, args.false_alarm)
     res["summary"]["seconds"] = time.perf_counter() - t0
+    if args.write_filtered is not None:
+        from numeric.measured.filtered import write_filtered
+        try:
+            res["filtered"] = {"path": str(args.write_filtered), **write_filtered(ds, res, args.write_filtered)}
+        except DatasetError as e:
+            raise UsageError(str(e)) from None
     if args.json:
-        doc = {"summary": res["summary"], "tracks": [{k: t[k] for k in ("kind", "row", "views", "score", "consistent",
-                                                                      "suspect_view")} for t in res["tracks"]]}
+        keys = ("kind", "id", "row", "views", "images", "score", "chi2", "dof", "consistent", "suspect_view",
+                "suspect_image", "consistent_without_suspect")
+        doc = {"summary": res["summary"], "false_alarm": res["false_alarm"], "notes": res["notes"],
+               "images": res["images"], "tracks": [{k: t[k] for k in keys} for t in res["tracks"]]}
+        if "filtered" in res:
+            doc["filtered"] = res["filtered"]
         sys.stdout.write(strict_json(doc) + "\n")
     else:
-        sys.stdout.write(render(res, args.top))
-    return 1 if res["summary"]["points"]["flagged"] + res["summary"]["lines"]["flagged"] else 0
+        text = render(res, args.top)
+        if "filtered" in res:
+            f = res["filtered"]
+            text += (f"wrote {f['path']}: the dataset without {f['observations']} observation(s) and "
+                     f"{f['tracks']} track(s) the check rejects\n")
+        sys.stdout.write(text)
+    flagged = res["summary"]["points"]["flagged"] + res["summary"]["lines"]["flagged"]
+    return 1 if args.fail_on_flag and flagged else 0
 
 
 def _default_datasets() -> list[Path]:
@@ -93,7 +114,7 @@ def cmd_benchmark(args) -> int:
         raise UsageError(f"--share is the share of eligible tracks planted per replicate, in (0, 1) (got {args.share})")
     out = out_dir(args, not args.datasets)
     try:
-        datasets = [read_dataset(p) for p in paths]
+        datasets = [read_dataset(p).undistorted() for p in paths]
     except DatasetError as e:
         raise UsageError(str(e)) from None
     t0 = time.perf_counter()

@@ -73,10 +73,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("check", help=COMMANDS["check"], description=COMMANDS["check"] + ". SCENE is a JSON scene "
                        "(one point and lines through it; format in the README) or a dataset directory (the VGG layout "
-                       "or a COLMAP text model): every point track in >= 2 views and line track in >= 3 views is tested. "
-                       "Noise model: each corner's pixel coordinates and each segment end point's carry independent "
-                       "Gaussian noise of --sigma-px in each coordinate (for lines only the end points' distances to "
-                       "the line matter). Exit status: 0 consistent (no track flagged), 1 not, 2 bad input.")
+                       "or a COLMAP model, binary or text, any camera model): every point track in >= 2 views and line "
+                       "track in >= 3 views is tested. Noise model: each corner's pixel coordinates (in the image as "
+                       "taken, before any undistortion) and each segment end point's carry independent Gaussian noise "
+                       "of --sigma-px in each coordinate (for lines only the end points' distances to the line "
+                       "matter). Exit status: a scene 0 consistent, 1 not; a dataset 0 once checked (flagged tracks "
+                       "are results), 1 with --fail-on-flag when any track is flagged; 2 bad input; 130 "
+                       "interrupted.")
     c.add_argument("scene", help="scene JSON, or a dataset directory")
     c.add_argument("--sigma-px", type=float, help="noise level in pixels per image coordinate (image units for a "
                    "camera without K); datasets: estimated per kind from the tracks when not given; scenes: the rank "
@@ -90,6 +93,13 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--top", type=int_in("--top", 0, 100000), default=10,
                    help="datasets: how many of the worst flagged tracks to list (default: 10)")
     c.add_argument("--json", action="store_true", help="machine-readable output (strict JSON)")
+    c.add_argument("--write-filtered", metavar="DIR", help="datasets: write the dataset without what the check "
+                   "rejects (a flagged track's suspect observation where leaving it out makes the track consistent, "
+                   "the whole track otherwise) to the new directory DIR, in the input's format")
+    c.add_argument("--fail-on-flag", action="store_true", help="datasets: exit 1 when any track is flagged (for "
+                   "scripts)")
+    c.add_argument("--max-model-bytes", type=int_in("--max-model-bytes", 1, 10 ** 15), default=L.MODEL_MAX_BYTES,
+                   help=f"COLMAP models: refuse one whose files take more bytes (default: {L.MODEL_MAX_BYTES})")
     c.set_defaults(func=cmd_check)
 
     b = sub.add_parser("benchmark", help=COMMANDS["benchmark"], description=COMMANDS["benchmark"] + ": mismatches "

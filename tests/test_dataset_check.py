@@ -20,7 +20,11 @@ def _strict(text):
 
 
 def test_check_of_a_sequence_json_has_every_track_with_its_fields(capsys):
-    assert main(["check", str(VGG / "model-house"), "--json"]) == 1
+    """Every track with the dataset's identities (id: the match file's row; images: names parallel to views), and
+    the exit status: 0 for a finished check even with flagged tracks, 1 with --fail-on-flag."""
+    assert main(["check", str(VGG / "model-house"), "--json", "--fail-on-flag"]) == 1
+    capsys.readouterr()
+    assert main(["check", str(VGG / "model-house"), "--json"]) == 0
     doc = _strict(capsys.readouterr().out)
     s = doc["summary"]
     assert set(s) == {"sigma_px", "points", "lines", "seconds"} and s["sigma_px"] is None
@@ -28,9 +32,17 @@ def test_check_of_a_sequence_json_has_every_track_with_its_fields(capsys):
     assert 0.1 < s["points"]["sigma_px"] < 1 and s["points"]["sigma_source"] == "estimated from the tracks"
     assert len(doc["tracks"]) == 702
     for t in doc["tracks"]:
-        assert set(t) == {"kind", "row", "views", "score", "consistent", "suspect_view"}
+        assert set(t) == {"kind", "id", "row", "views", "images", "score", "chi2", "dof", "consistent",
+                          "suspect_view", "suspect_image", "consistent_without_suspect"}
         assert t["kind"] in ("point", "line") and t["views"] == sorted(t["views"]) and t["score"] >= 0
+        assert t["id"] == t["row"] and t["images"] == [f"house.{v:03d}.P" for v in t["views"]]
         assert t["suspect_view"] is None or (not t["consistent"] and t["suspect_view"] in t["views"])
+        assert t["suspect_image"] == (None if t["suspect_view"] is None else f"house.{t['suspect_view']:03d}.P")
+    per_image = doc["images"]
+    assert [i["image"] for i in per_image] == [f"house.{v:03d}.P" for v in range(10)]
+    assert sum(i["observations"] for i in per_image) == sum(len(t["views"]) for t in doc["tracks"] if t["kind"] == "point")
+    assert sum(i["suspect"] for i in per_image) == sum(t["suspect_view"] is not None for t in doc["tracks"]
+                                                       if t["kind"] == "point")
     rows = sorted((t["kind"], t["row"]) for t in doc["tracks"])
     assert rows == sorted([("point", r) for r in range(672)] + [("line", r) for r in range(30)])
     assert sum(not t["consistent"] for t in doc["tracks"] if t["kind"] == "point") == s["points"]["flagged"]
@@ -51,7 +63,10 @@ def test_the_summary_is_printed_with_the_worst_tracks_fast():
     p = subprocess.run([sys.executable, "-m", "mvrank", "check", str(VGG / "model-house")], capture_output=True,
                        text=True)
     cpu = children_cpu() - t
-    assert p.returncode == 1 and "points: 672 tracks, 672 tested" in p.stdout and "the 10 flagged tracks furthest over their threshold" in p.stdout
+    assert p.returncode == 0 and "points: 672 tracks, 672 tested" in p.stdout
+    assert "the 10 flagged tracks with the largest score" in p.stdout
+    listed = [float(ln.split("score ")[1].split(" px")[0]) for ln in p.stdout.splitlines() if ln.startswith("  ")]
+    assert len(listed) == 10 and listed == sorted(listed, reverse=True), listed     # sorted by what is printed
     assert cpu < 20, cpu  # CPU seconds (a loaded machine stretches the wall clock, not the work): 2-3 s measured
 
 
@@ -114,13 +129,13 @@ def test_the_check_of_a_sequence_is_invariant_to_scaling_a_camera(tmp_path, caps
     import shutil
     import numpy as np
     src = VGG / "model-house"
-    assert main(["check", str(src), "--json"]) == 1
+    assert main(["check", str(src), "--json"]) == 0
     ref = _strict(capsys.readouterr().out)
     dst = tmp_path / "model-house"
     shutil.copytree(src, dst)
     P = np.loadtxt(dst / "house.003.P")
     np.savetxt(dst / "house.003.P", -1e6 * P, fmt="%.17g")
-    assert main(["check", str(dst), "--json"]) == 1
+    assert main(["check", str(dst), "--json"]) == 0
     got = _strict(capsys.readouterr().out)
     assert [(t["kind"], t["row"], t["consistent"], t["suspect_view"]) for t in got["tracks"]] == \
         [(t["kind"], t["row"], t["consistent"], t["suspect_view"]) for t in ref["tracks"]]

@@ -108,7 +108,8 @@ def test_a_points_score_is_its_rms_pixel_residual(house, house_check):
         d = 2 * g.k - 3
         for n, row in enumerate(g.rows):
             t = by_row[int(row)]
-            assert t["dof"] == d and t["score"] == pytest.approx(np.sqrt(t["chi2"] / d), rel=1e-12)
+            sigma = house_check["summary"]["points"]["sigma_px"]       # chi2 is normalised by sigma^2
+            assert t["dof"] == d and t["score"] == pytest.approx(sigma * np.sqrt(t["chi2"] / d), rel=1e-12)
             if c[n] > 0:
                 ratios.append(t["score"] / np.sqrt(c[n] / d))
     assert len(ratios) > 500 and abs(np.median(ratios) - 1) < 0.05, np.median(ratios)

@@ -1,4 +1,5 @@
-"""Dataset readers: the VGG layout and COLMAP's text model, every malformed file one line naming file and line."""
+"""Dataset readers: the VGG layout, every malformed file one line naming file and line (COLMAP models:
+tests/test_colmap_models.py)."""
 import shutil
 import subprocess
 import sys
@@ -9,7 +10,7 @@ import pytest
 
 from mvrank.cli import main
 from numeric.measured.dataset import DatasetError, decompose_projection
-from numeric.measured.readers import read_dataset, write_colmap
+from numeric.measured.readers import read_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
 VGG = ROOT / "data" / "vgg"
@@ -56,29 +57,6 @@ def test_decompose_projection_recovers_a_camera_and_refuses_a_singular_one():
         decompose_projection(np.column_stack([np.ones((3, 3)), np.ones(3)]), "x.P")
 
 
-def test_colmap_model_written_from_a_vgg_sequence_reads_back_the_same():
-    ds = read_dataset(VGG / "merton-college-1")
-    out = ROOT / ".pytest-colmap"
-    shutil.rmtree(out, ignore_errors=True)
-    try:
-        write_colmap(ds, out)
-        back = read_dataset(out)
-        assert back.layout == "colmap" and back.m == ds.m and (back.point_tracks == ds.point_tracks).all()
-        for v in range(ds.m):
-            assert np.abs(back.calibrated_corners(v) - ds.calibrated_corners(v)).max() < 1e-12
-            assert np.abs(back.cameras[v].R - ds.cameras[v].R).max() < 1e-12
-            assert np.abs(back.cameras[v].t - ds.cameras[v].t).max() < 1e-12
-        assert np.array_equal(back.points3d, ds.points3d)
-    finally:
-        shutil.rmtree(out, ignore_errors=True)
-
-
-def test_colmap_writer_refuses_skew():
-    with pytest.raises(DatasetError, match="skew"):
-        write_colmap(read_dataset(VGG / "model-house"), ROOT / ".never-written")
-    assert not (ROOT / ".never-written" / "cameras.txt").exists()
-
-
 def _copy(tmp_path, name="merton-college-1"):
     d = tmp_path / name
     shutil.copytree(VGG / name, d)
@@ -98,7 +76,6 @@ VGG_BAD = {
     "P with two rows": (lambda d: (d / "002.P").write_text("1 0 0 0\n0 1 0 0\n"), "002.P:1: a camera matrix has 3 rows"),
     "index past the end": (lambda d: _replace_line(d / "nview-corners", 3, "99999 0 *"),
                            "nview-corners:3: index 99999 in view 0 is past the end of its corners file"),
-    "one view": (lambda d: _replace_line(d / "nview-corners", 5, "* 3 *"), "nview-corners:5: a track seen in 1 view"),
     "wrong width": (lambda d: _replace_line(d / "nview-lines", 2, "1 2"), "nview-lines:2: 2 entries, but the dataset has 3"),
     "not an index": (lambda d: _replace_line(d / "nview-corners", 1, "a 1 2"), "nview-corners:1: 'a' in view 0"),
     "non-finite corner": (lambda d: _replace_line(d / "001.corners", 4, "nan 3"), "001.corners:4: nan is not a finite"),
@@ -115,59 +92,6 @@ VGG_BAD = {
 def test_malformed_vgg_one_line_status_2(case, tmp_path, capsys):
     make, needle = VGG_BAD[case]
     d = _copy(tmp_path)
-    make(d)
-    assert main(["check", str(d)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("mvrank: error:") and needle in err[0], err
-
-
-def _colmap(tmp_path):
-    d = tmp_path / "colmap"
-    write_colmap(read_dataset(VGG / "merton-college-1"), d)
-    return d
-
-
-def _colmap_line(d, name, match, new):
-    f = d / name
-    lines = f.read_text().splitlines()
-    k = next(i for i, l in enumerate(lines) if l.startswith(match))
-    lines[k] = new(lines[k])
-    f.write_text("\n".join(lines) + "\n")
-    return k + 1
-
-
-COLMAP_BAD = {
-    "unsupported model": (lambda d: _colmap_line(d, "cameras.txt", "2 ", lambda l: l.replace("PINHOLE", "OPENCV")),
-                          "cameras.txt:3: camera model OPENCV is not supported"),
-    "parameter count": (lambda d: _colmap_line(d, "cameras.txt", "1 ", lambda l: l + " 7"), "PINHOLE has 4 parameters"),
-    "unknown camera": (lambda d: _colmap_line(d, "images.txt", "2 ", lambda l: " ".join(l.split()[:8] + ["9", "x"])),
-                       "uses camera 9, which cameras.txt does not define"),
-    "non-finite translation": (lambda d: _colmap_line(d, "images.txt", "1 ", lambda l: " ".join(
-        l.split()[:5] + ["inf"] + l.split()[6:])), "images.txt:2: inf is not a finite number"),
-    "point seen once": (lambda d: _colmap_line(d, "points3D.txt", "1 ", lambda l: " ".join(l.split()[:10])),
-                        "points3D.txt:2: point 1 is seen in fewer than 2 images"),
-    "2-D index past the end": (lambda d: _colmap_line(d, "points3D.txt", "1 ", lambda l: " ".join(
-        l.split()[:9] + ["99999"] + l.split()[10:])), "2-D point 99999 is past the end of image 1's"),
-}
-
-
-def test_colmap_track_with_two_features_of_one_image_keeps_the_one_nearest_the_reprojection(tmp_path):
-    """COLMAP lets a track hold two features of one image (seen in a real model: 72 of 2707 points); the reader keeps
-    the one that the model's point reprojects nearest to, and says how many it dropped."""
-    d = _colmap(tmp_path)
-    ds = read_dataset(d)
-    row = ds.point_tracks[0]
-    v = int(np.flatnonzero(row >= 0)[0])
-    far = int(np.argmax(np.linalg.norm(ds.corners[v] - ds.corners[v][row[v]], axis=1)))
-    _colmap_line(d, "points3D.txt", "1 ", lambda l: l + f" {v + 1} {far}")
-    back = read_dataset(d)
-    assert back.point_tracks[0, v] == row[v] and "1 observation(s)" in back.notes[0]
-
-
-@pytest.mark.parametrize("case", sorted(COLMAP_BAD))
-def test_malformed_colmap_one_line_status_2(case, tmp_path, capsys):
-    make, needle = COLMAP_BAD[case]
-    d = _colmap(tmp_path)
     make(d)
     assert main(["check", str(d)]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -20,3 +20,5 @@ SIM_SEED = (0, 2 ** 32 - 1)     # mvrank simulate --seed
 SIM_BA_MAX_ITER = (1, 100_000)  # mvrank simulate --ba-max-iter
 BA_MAX_ITER = 50                # its default: Levenberg-Marquardt iterations of bundle adjustment per trial
 PRECISION_MAX_K = (1, 300)      # mvrank precision --max-k
+MODEL_MAX_BYTES = 4_000_000_000  # mvrank check / reconstruct / benchmark on a COLMAP model: its files together
+MODEL_MAX_VIEWS = 10_000        # registered images of a COLMAP model

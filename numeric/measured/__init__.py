@@ -1,7 +1,9 @@
 """Measured data: a user's pixels against the rank conditions.
 
 * :mod:`numeric.measured.dataset`, :mod:`numeric.measured.readers` -- a dataset (cameras, point and line tracks)
-  and its readers (VGG layout, COLMAP text) and writer;
+  and its readers (VGG layout; COLMAP through :mod:`numeric.measured.colmap_model`, binary or text, every camera
+  model, with :mod:`numeric.measured.camera_models` carrying each observation's noise through its undistortion);
+* :mod:`numeric.measured.filtered` -- the dataset without what the check rejects, in the input's format;
 * :mod:`numeric.measured.mv_rows`, :mod:`numeric.measured.track_scores` -- the rows of M (50) over many tracks
   and the per-track tests (first-order chi^2, gold standard, Sampson);
 * :mod:`numeric.measured.track_check` -- ``mvrank check DATASET``: every track decided, the suspect view;
@@ -10,5 +12,8 @@
   ``mvrank benchmark`` report;
 * :mod:`numeric.measured.scene_file`, :mod:`numeric.measured.scene_rank`, :mod:`numeric.measured.scene_report` --
   ``mvrank check SCENE.json``: a user's scene file read exactly, its rank decided and why, the report;
-* :mod:`numeric.measured.synthetic_dataset`, :mod:`numeric.measured.synthetic_tracks` -- data with known truth.
+* :mod:`numeric.measured.image_gold`, :mod:`numeric.measured.agreement` -- maximum-likelihood triangulation through
+  the full camera model, and the check's agreement with it (kappa, AUC);
+* :mod:`numeric.measured.synthetic_dataset`, :mod:`numeric.measured.synthetic_tracks`,
+  :mod:`numeric.measured.synthetic_colmap` -- data with known truth (the last: COLMAP models, distorted cameras).
 """

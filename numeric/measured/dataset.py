@@ -9,6 +9,11 @@ view or ``-1`` where it is not seen.
 Calibrated coordinates are the paper's (eq. (1) with ``K`` removed, ``lambda x = [R, t] X``): a corner ``u`` is
 ``x = K^{-1} [u, 1]``, a segment with end points ``e0, e1`` is the coimage ``l = K^T (e0~ x e1~)`` of the line
 through them (``e~ = [e, 1]``), so that ``l^T x = 0`` for every calibrated point of the line (eq. (5)).
+A dataset read from a COLMAP model with distorted cameras also holds, for every corner, its normalised ray
+``x = pi^{-1}(u)`` and ``J = d x / d u`` (:mod:`numeric.measured.camera_models`): then ``calibrated_corners`` are
+those rays, ``observation_cameras`` the per-observation ``K_obs`` that carry pixel noise through the distortion,
+and :meth:`Dataset.undistorted` the same dataset with every corner moved to the pinhole image ``K x`` (for the
+methods that assume a pinhole camera: they then see the noise as the undistortion leaves it).
 The relative motion of view ``i`` from view ``r`` is ``R_ir = R_i R_r^T``, ``T_ir = t_i - R_ir t_r``
 (``Pi_r = [I, 0]``, eq. (15), in view ``r``'s frame).
 """
@@ -30,6 +35,9 @@ class ViewCamera:
     R: np.ndarray
     t: np.ndarray
     name: str = ""
+    model: str = "PINHOLE"          # COLMAP's camera model name, its parameters and image size (where read from one)
+    params: tuple = ()
+    size: tuple = ()
 
     @property
     def P(self) -> np.ndarray:
@@ -83,6 +91,17 @@ class Dataset:
     points3d: np.ndarray | None = None
     lines3d: np.ndarray | None = None
     notes: list[str] = field(default_factory=list)
+    point_ids: np.ndarray | None = None       # the dataset's own id of each point track (COLMAP: POINT3D_ID,
+    line_ids: np.ndarray | None = None        # VGG: the match file's row); None: the row
+    rays: list[np.ndarray] | None = None      # per view (n_i, 2): normalised rays of distorted cameras' corners
+    ray_jacobians: list[np.ndarray] | None = None   # per view (n_i, 2, 2): d x / d u
+    origin: dict | None = None                # where it was read from, to write a filtered copy back
+
+    def point_id(self, row: int) -> int:
+        return int(self.point_ids[row]) if self.point_ids is not None else int(row)
+
+    def image_name(self, view: int) -> str:
+        return self.cameras[view].name or f"view {view}"
 
     @property
     def m(self) -> int:
@@ -91,7 +110,30 @@ class Dataset:
     def calibrated_corners(self, view: int) -> np.ndarray:
         """``K^{-1} [u, 1]`` of every corner of ``view`` (``(n, 3)``, third coordinate 1)."""
         u = self.corners[view]
+        if self.rays is not None:
+            return np.column_stack([self.rays[view], np.ones(len(u))])
         return np.linalg.solve(self.cameras[view].K, np.column_stack([u, np.ones(len(u))]).T).T
+
+    def observation_cameras(self, views: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """``K`` of each observation (corner ``idx`` of view ``views``, arrays of one shape ``S``) as ``S + (3, 3)``:
+        the view's ``K``, or for a distorted camera the observation's ``K_obs``."""
+        views, idx = np.asarray(views), np.asarray(idx)
+        if self.rays is None:
+            return np.array([c.K for c in self.cameras])[views]
+        from numeric.measured.camera_models import observation_cameras
+        off = np.concatenate([[0], np.cumsum([len(c) for c in self.corners])])
+        flat = (off[views] + idx).ravel()
+        x, J, u = (np.concatenate(a)[flat] for a in (self.rays, self.ray_jacobians, self.corners))
+        return observation_cameras(x, J, u).reshape(views.shape + (3, 3))
+
+    def undistorted(self) -> "Dataset":
+        """The same dataset with every corner at its pinhole image ``K x`` and no rays (itself without rays)."""
+        if self.rays is None:
+            return self
+        from dataclasses import replace
+        corners = [(c.K @ np.column_stack([x, np.ones(len(x))]).T).T[:, :2] for c, x in zip(self.cameras, self.rays)]
+        return replace(self, corners=corners, rays=None, ray_jacobians=None,
+                       notes=self.notes + ["corners moved to their undistorted pinhole images"])
 
     def coimages(self, view: int) -> np.ndarray:
         """Calibrated coimages ``K^T (e0~ x e1~)`` of every segment of ``view``, each of unit norm (``(s, 3)``)."""

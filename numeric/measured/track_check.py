@@ -29,7 +29,7 @@ import numpy as np
 from scipy.stats import chi2 as chi2_dist
 
 from numeric.measured.dataset import Dataset
-from numeric.measured.track_scores import TrackViews, rank_lines, rank_points
+from numeric.measured.track_scores import TrackViews, point_view_residuals, rank_lines, rank_points
 
 MIN_VIEWS = {"point": 2, "line": 3}
 DEFAULT_FALSE_ALARM = 0.01
@@ -50,22 +50,30 @@ class Group:
 
 
 def groups(ds: Dataset, kind: str, rows=None) -> list[Group]:
-    """The dataset's tracks of ``kind`` with at least :data:`MIN_VIEWS` views, grouped by their number of views."""
+    """The dataset's tracks of ``kind`` with at least :data:`MIN_VIEWS` views, grouped by their number of views.
+    A distorted camera's observations carry their own ``K_obs`` (:meth:`Dataset.observation_cameras`)."""
     tracks = ds.point_tracks if kind == "point" else ds.line_tracks
     feats = ds.corners if kind == "point" else ds.segments
     rows = np.arange(len(tracks)) if rows is None else np.asarray(rows)
-    seen = (tracks[rows] >= 0).sum(axis=1)
+    sub = tracks[rows] >= 0
+    seen = sub.sum(axis=1)
     K = np.array([c.K for c in ds.cameras])
     R = np.array([c.R for c in ds.cameras])
     t = np.array([c.t for c in ds.cameras])
+    width = 2 if kind == "point" else 4
+    flat = np.concatenate([f.reshape(-1, width) for f in feats]) if feats else np.zeros((0, width))
+    off = np.concatenate([[0], np.cumsum([len(f) for f in feats])])
     out = []
     for k in sorted(set(seen.tolist())):
         if k < MIN_VIEWS[kind]:
             continue
-        sel = rows[seen == k]
-        views = np.array([np.flatnonzero(tracks[r] >= 0) for r in sel]).reshape(len(sel), k)
-        meas = np.array([[feats[v][tracks[r, v]] for v in vs] for r, vs in zip(sel, views)])
-        out.append(Group(kind, sel, views, meas, TrackViews.from_world(K[views], R[views], t[views])))
+        pick = np.flatnonzero(seen == k)
+        sel = rows[pick]
+        views = np.nonzero(sub[pick])[1].reshape(len(sel), k)           # row-major: each row's views increasing
+        idx = tracks[sel[:, None], views]
+        meas = flat[off[views] + idx]
+        Ks = ds.observation_cameras(views, idx) if kind == "point" else K[views]
+        out.append(Group(kind, sel, views, meas, TrackViews.from_world(Ks, R[views], t[views])))
     return out
 
 
@@ -107,25 +115,44 @@ def threshold(dof, alpha: float) -> np.ndarray:
     return chi2_dist.ppf(1 - alpha, dof)
 
 
+SUSPECT_ALL_VIEWS = 8    # a point track in more views tries only its reference and the 7 views that fit worst
+
+
 def suspects(g: Group, idx: np.ndarray, sigma: float, alpha: float) -> tuple[np.ndarray, np.ndarray]:
     """For the tracks ``idx`` of ``g`` (``k`` above the minimum): the 0-based view whose removal leaves the smallest
-    statistic, and whether the track is consistent without it (every left-out view in one batch)."""
+    statistic, and whether the track is consistent without it (every left-out view in one batch). A point track in
+    more than :data:`SUSPECT_ALL_VIEWS` views leaves out only its reference and the views with the largest
+    :func:`numeric.measured.track_scores.point_view_residuals` (the cost is linear in ``k``, not quadratic)."""
     if not len(idx) or g.k <= MIN_VIEWS[g.kind]:
         return np.full(len(idx), -1), np.zeros(len(idx), bool)
     V, meas = g.V.rows(idx), g.meas[idx]
-    keeps = [[v for v in range(g.k) if v != j] for j in range(g.k)]
-    c, dof = decided(g.kind, np.concatenate([meas[:, kp] for kp in keeps]),
-                     TrackViews.concat([V.reordered(kp) for kp in keeps]), sigma, alpha)
-    loo = np.where(np.isfinite(c), c, np.inf).reshape(g.k, len(idx))
+    if g.kind == "point" and g.k > SUSPECT_ALL_VIEWS:
+        cand = np.argsort(-point_view_residuals(meas, V), axis=1, kind="stable")[:, :SUSPECT_ALL_VIEWS]
+    else:
+        cand = np.tile(np.arange(g.k), (len(idx), 1))
+    rest = np.array([[v for v in range(g.k) if v != j] for j in range(g.k)])     # (k, k-1): the views without j
+    keep = rest[cand]                                                             # (n, c, k-1)
+    c_n = cand.shape[1]
+    order = np.swapaxes(keep, 0, 1).reshape(-1, g.k - 1)                         # candidate-major, as before
+    rows = np.tile(np.arange(len(idx)), c_n)
+    c, dof = decided(g.kind, meas[rows[:, None], order], V.gathered(rows[:, None], order), sigma, alpha)
+    loo = np.where(np.isfinite(c), c, np.inf).reshape(c_n, len(idx))
     best = np.argmin(loo, axis=0)
     ok = loo[best, np.arange(len(idx))] / sigma ** 2 <= threshold(dof, alpha)
-    return g.views[idx, best], ok
+    return g.views[idx, cand[np.arange(len(idx)), best]], ok
 
 
 def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEFAULT_FALSE_ALARM) -> dict:
-    """Every track's score, verdict and suspect view; the summary per kind (see the module docstring)."""
+    """Every track's score, verdict and suspect view; the summary per kind and per image (module docstring).
+
+    Each track record names the dataset's own identities: ``id`` (COLMAP: POINT3D_ID; VGG: the match file's row,
+    as ``row``) and ``images`` (image names, parallel to ``views``). ``chi2`` is normalised by ``sigma^2`` (a
+    chi-square value with ``dof`` degrees of freedom under the noise model), ``score`` is in pixels."""
     t0 = time.perf_counter()
     tracks, summary = [], {}
+    per_image = {"observations": np.zeros(ds.m, int), "flagged": np.zeros(ds.m, int), "suspect": np.zeros(ds.m, int)}
+    norm_at = [[] for _ in range(ds.m)]
+    names = [ds.image_name(v) for v in range(ds.m)]
     for kind in ("point", "line"):
         total = len(ds.point_tracks if kind == "point" else ds.line_tracks)
         gs = groups(ds, kind)
@@ -133,9 +160,16 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
         chi = np.concatenate([c for c, _ in stats]) if stats else np.zeros(0)
         dof = np.concatenate([np.full(len(c), d) for c, d in stats]) if stats else np.zeros(0)
         sigma = sigma_px if sigma_px is not None else estimate_sigma(chi, dof)
+        if kind == "point":
+            for g, (c, d) in zip(gs, stats):
+                z = c / chi2_dist.ppf(0.5, d)
+                for j in range(g.k):
+                    np.add.at(per_image["observations"], g.views[:, j], 1)
+                    norm_at_views(norm_at, g.views[:, j], z)
         if sigma:
             stats = [decided(kind, g.meas, g.V, sigma, alpha) for g in gs]
         flagged_n = 0
+        ids = ds.point_ids if kind == "point" else ds.line_ids
         for g, (c, d) in zip(gs, stats):
             if sigma is None or sigma == 0:
                 bad = ~np.isfinite(c) | (c > 0)
@@ -145,58 +179,103 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
             sv, fx = np.full(len(c), -1), np.zeros(len(c), bool)
             sv[bad], fx[bad] = sus, fixed
             flagged_n += int(bad.sum())
+            if kind == "point":
+                for j in range(g.k):
+                    np.add.at(per_image["flagged"], g.views[bad, j], 1)
+                np.add.at(per_image["suspect"], sv[sv >= 0], 1)
+            scale = sigma ** 2 if sigma else 1.0
             for n in range(len(c)):
-                tracks.append({"kind": kind, "row": int(g.rows[n]), "views": g.views[n].tolist(),
+                vs = g.views[n].tolist()
+                tracks.append({"kind": kind, "row": int(g.rows[n]),
+                               "id": int(ids[g.rows[n]]) if ids is not None else int(g.rows[n]),
+                               "views": vs, "images": [names[v] for v in vs],
                                "score": float(np.sqrt(c[n] / d)) if np.isfinite(c[n]) else None,
-                               "chi2": float(c[n]) if np.isfinite(c[n]) else None, "dof": int(d),
+                               "chi2": float(c[n] / scale) if np.isfinite(c[n]) else None, "dof": int(d),
                                "consistent": bool(not bad[n]),
                                "suspect_view": int(sv[n]) if sv[n] >= 0 else None,
+                               "suspect_image": names[sv[n]] if sv[n] >= 0 else None,
                                "consistent_without_suspect": bool(fx[n]) if sv[n] >= 0 else None})
         summary[kind + "s"] = {"tracks": total, "tested": int(len(chi)), "flagged": flagged_n,
                                "untested": int(total - len(chi)), "sigma_px": sigma,
                                "sigma_source": "given" if sigma_px is not None else "estimated from the tracks"}
     tracks.sort(key=lambda r: (r["kind"] != "point", r["row"]))
+    images = [{"view": v, "image": names[v], "observations": int(per_image["observations"][v]),
+               "flagged": int(per_image["flagged"][v]), "suspect": int(per_image["suspect"][v]),
+               "sigma_px": float(np.sqrt(np.median(norm_at[v]))) if norm_at[v] else None} for v in range(ds.m)]
     return {"dataset": ds.name, "source": ds.source, "views": ds.m, "false_alarm": alpha,
             "summary": {"sigma_px": sigma_px, **summary, "seconds": time.perf_counter() - t0},
-            "notes": list(ds.notes), "tracks": tracks}
+            "notes": list(ds.notes), "images": images, "tracks": tracks}
+
+
+def norm_at_views(acc: list[list], views: np.ndarray, z: np.ndarray) -> None:
+    """Append each track's normalised statistic ``chi^2 / F_D^{-1}(1/2)`` (median ``sigma^2`` under the model) to
+    the list of the view it was seen in: their median is that image's robust ``sigma^2`` (points only)."""
+    ok = np.isfinite(z)
+    order = np.argsort(views[ok], kind="stable")
+    vs, zs = views[ok][order], z[ok][order]
+    cuts = np.flatnonzero(np.diff(vs)) + 1
+    for part_v, part_z in zip(np.split(vs, cuts), np.split(zs, cuts)):
+        if len(part_v):
+            acc[int(part_v[0])].extend(part_z.tolist())
+
+
+HIGH_SHARE = 5          # a flagged share this many times the false-alarm rate is called out
 
 
 def worst(res: dict, n: int = 10) -> list[dict]:
-    """The flagged tracks with the largest statistic relative to their threshold."""
-    alpha = res["false_alarm"]
-    sig = {k[:-1]: res["summary"][k]["sigma_px"] for k in ("points", "lines")}
+    """The flagged tracks with the largest score (the RMS pixel residual printed), infinite first."""
     flagged = [t for t in res["tracks"] if not t["consistent"]]
+    return sorted(flagged, key=lambda t: (-np.inf if t["score"] is None else -t["score"], t["kind"], t["row"]))[:n]
 
-    def excess(t):
-        s = sig[t["kind"]] or 1.0
-        return float("inf") if t["chi2"] is None else t["chi2"] / s ** 2 / float(threshold(t["dof"], alpha))
-    return sorted(flagged, key=excess, reverse=True)[:n]
+
+def _suspect_text(t: dict) -> str:
+    if t["suspect_view"] is None:
+        return "no single view to blame (too few views to leave one out)"
+    where = f"image {t['suspect_image']!r} (view {t['suspect_view']})"
+    if t["consistent_without_suspect"]:
+        return f"{where}: without it the track is consistent (drop that observation)"
+    return (f"{where} fits worst, but without it the track is still flagged: more than one observation is off, "
+            "likely a wrong track (drop the whole track)")
 
 
 def render(res: dict, top: int = 10) -> str:
     s = res["summary"]
-    out = [f"{res['dataset']}: {res['views']} views; false-alarm rate {res['false_alarm']:g} per track "
+    alpha = res["false_alarm"]
+    out = [f"{res['dataset']}: {res['views']} views; false-alarm rate {alpha:g} per track "
            f"(chi-square test of the rank condition under Gaussian pixel noise)"]
     out += [f"note: {n}" for n in res["notes"]]
+    high = []
     for kind in ("points", "lines"):
         k = s[kind]
         if not k["tracks"]:
             continue
         sig = "-" if k["sigma_px"] is None else f"{k['sigma_px']:.3g} px ({k['sigma_source']})"
+        share = k["flagged"] / max(k["tested"], 1)
         out.append(f"{kind}: {k['tracks']} tracks, {k['tested']} tested, {k['flagged']} flagged "
-                   f"({100 * k['flagged'] / max(k['tested'], 1):.1f} %), sigma {sig}"
+                   f"({100 * share:.1f} %), sigma {sig}"
                    + (f"; {k['untested']} in too few views to test" if k["untested"] else ""))
+        if k["tested"] >= 100 and share > HIGH_SHARE * alpha:
+            high.append((kind, share))
+    sig_img = [i["sigma_px"] for i in res.get("images", []) if i["sigma_px"] is not None]
+    if len(sig_img) > 1:
+        out.append(f"sigma per image (points; robust, from the tracks each image is in): median "
+                   f"{np.median(sig_img):.3g} px, from {min(sig_img):.3g} to {max(sig_img):.3g} px over "
+                   f"{len(sig_img)} images")
+    for kind, share in high:
+        out.append(f"warning: {100 * share:.1f} % of the {kind} are flagged at a nominal {100 * alpha:g} %: the "
+                   "residuals have a heavier tail than one Gaussian sigma (the median estimate) allows, e.g. noise "
+                   "that differs between images or features, or many mismatches. Give the noise level you trust "
+                   "(--sigma-px) or a smaller --false-alarm to flag fewer; the flags then rank tracks by how far off "
+                   "they are")
     if not s["points"]["tracks"] and not s["lines"]["tracks"]:
         out.append("the dataset has no point or line tracks: nothing to test")
     out.append(f"checked in {s['seconds']:.2f} s")
     w = worst(res, top)
     if w:
-        out.append(f"the {len(w)} flagged tracks furthest over their threshold (row of the match file, 0-based views; "
-                   "score = RMS residual):")
+        out.append(f"the {len(w)} flagged tracks with the largest score (score = RMS pixel residual left by the rank "
+                   "condition; id = the dataset's point id or match-file row):")
         for t in w:
-            sv = "none (too few views)" if t["suspect_view"] is None else \
-                f"view {t['suspect_view']} ({'consistent' if t['consistent_without_suspect'] else 'still flagged'} without it)"
             score = "inf" if t["score"] is None else f"{t['score']:.3g} px"
-            out.append(f"  {t['kind']} {t['row']}: views {','.join(map(str, t['views']))}, score {score}, "
-                       f"suspect {sv}")
+            out.append(f"  {t['kind']} {t['id']}: {len(t['views'])} images, score {score}; suspect "
+                       + _suspect_text(t))
     return "\n".join(out) + "\n"

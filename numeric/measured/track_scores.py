@@ -78,9 +78,15 @@ class TrackViews:
 
     def reordered(self, order) -> "TrackViews":
         """The views in ``order`` (a list of view positions), re-referred to the new first view."""
-        R, T = self.R[:, order], self.T[:, order]
+        return self.gathered(np.arange(len(self.K))[:, None], np.asarray(order)[None, :])
+
+    def gathered(self, rows: np.ndarray, order: np.ndarray) -> "TrackViews":
+        """Track ``rows[n]`` with its views ``order[n]`` (``(n, k')`` view positions, broadcast), re-referred to
+        the first of them."""
+        R, T = self.R[rows, order], self.T[rows, order]
         R0t = np.swapaxes(R[:, 0], -1, -2)[:, None]
-        return TrackViews(self.K[:, order], self.Kinv[:, order], R @ R0t, T - (R @ R0t @ T[:, 0, None, :, None])[..., 0])
+        return TrackViews(self.K[rows, order], self.Kinv[rows, order], R @ R0t,
+                          T - (R @ R0t @ T[:, 0, None, :, None])[..., 0])
 
     @staticmethod
     def concat(parts: list["TrackViews"]) -> "TrackViews":
@@ -173,6 +179,21 @@ def rank_points(u, V: TrackViews) -> tuple[np.ndarray, int]:
     Cr, Ca = cinv(r), cinv(a)
     chi2 = np.einsum("na,na->n", r, Cr) - np.einsum("na,na->n", a, Cr) ** 2 / np.einsum("na,na->n", a, Ca)
     return chi2, 2 * k - 3
+
+
+def point_view_residuals(u, V: TrackViews) -> np.ndarray:
+    """``(N, k)``: how far (px) each non-reference view's pixel is from the fitted ``rank M_p <= 1`` with the
+    reference held, ``|r_i / D_i|`` over view ``i``'s two rows (the notation of :func:`rank_points`); the reference
+    (column 0) is ``inf``, as it enters every row. A ranking of candidates to leave out, not a statistic."""
+    n, k = u.shape[:2]
+    M, d_own, _ = _point_system(u, V)
+    Mf = M.reshape(n, -1, 2)
+    v = np.linalg.eigh(np.swapaxes(Mf, 1, 2) @ Mf)[1][:, :, 0:1]
+    r = (Mf @ v)[..., 0]
+    D = (d_own.reshape(n, -1, 2) @ v)[..., 0]
+    with np.errstate(all="ignore"):
+        e = np.hypot(*np.moveaxis((r / D).reshape(n, k - 1, 2), -1, 0))
+    return np.concatenate([np.full((n, 1), np.inf), np.where(np.isfinite(e), e, np.inf)], axis=1)
 
 
 def rank_points_generic(u, V: TrackViews) -> tuple[np.ndarray, int]:

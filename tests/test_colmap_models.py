@@ -1,0 +1,287 @@
+"""COLMAP models as COLMAP writes them (binary and text, distorted and per-image cameras), read through pycolmap.
+
+Every model here is written by pycolmap from a scene whose answer is known (:mod:`numeric.measured.synthetic_colmap`):
+noise-free tracks are consistent, a planted mismatch is flagged with its image, the flags of a distorted model are
+those of the same scene through pinhole cameras, the statistic agrees with maximum-likelihood triangulation in the
+distorted image (:mod:`numeric.measured.image_gold`), and a filtered model round-trips through pycolmap.
+"""
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mvrank.cli import main
+from numeric.measured import synthetic_colmap as sc
+from numeric.measured.colmap_model import write_colmap
+from numeric.measured.readers import read_dataset
+from numeric.measured.track_check import check_dataset
+
+ROOT = Path(__file__).resolve().parents[1]
+VGG = ROOT / "data" / "vgg"
+FAMILIES = ["SIMPLE_RADIAL", "OPENCV", "OPENCV_FISHEYE", "FULL_OPENCV"]
+
+
+def _model(tmp_path, model, binary, **kw):
+    ds, planted = sc.scene(model, **kw)
+    d = tmp_path / f"{model}-{'bin' if binary else 'txt'}"
+    write_colmap(ds, d, binary=binary)
+    return d, planted
+
+
+def _flags(res):
+    return {t["row"]: t for t in res["tracks"] if t["kind"] == "point" and not t["consistent"]}
+
+
+@pytest.mark.parametrize("binary", [True, False], ids=["bin", "txt"])
+@pytest.mark.parametrize("model", FAMILIES)
+def test_noise_free_tracks_are_consistent_and_a_planted_mismatch_is_flagged_with_its_image(tmp_path, model, binary):
+    d, planted = _model(tmp_path, model, binary, m=6, n=150, sigma_px=0.0, mismatches=8, seed=4)
+    ds = read_dataset(d)
+    assert ds.layout == "colmap" and ds.rays is not None and any(model in n for n in ds.notes)
+    res = check_dataset(ds, sigma_px=0.5)
+    flagged = _flags(res)
+    assert set(flagged) == set(planted), (sorted(flagged), sorted(planted))
+    for row, view in planted.items():
+        t = flagged[row]
+        assert t["suspect_view"] == view and t["suspect_image"] == f"img{view:04d}.jpg"
+        assert t["consistent_without_suspect"] and t["id"] == int(ds.point_ids[row])
+    clean = [t["score"] for t in res["tracks"] if t["row"] not in planted]
+    assert max(clean) < 1e-5, max(clean)         # px: noise-free through the distortion (ray round trip 1e-6 px)
+
+
+@pytest.mark.parametrize("model", FAMILIES)
+def test_distorted_and_pinhole_versions_of_one_scene_flag_the_same_tracks(tmp_path, model):
+    """The same points, motions, 0.3 px of noise and mismatches through a distorted camera and a pinhole one: the
+    noise is in the image either way, so the flags coincide (up to the tracks the distortion moves out of view)."""
+    kw = dict(m=6, n=200, sigma_px=0.3, mismatches=10, seed=5)
+    dd, pd = _model(tmp_path, model, True, **kw)
+    dp, pp = _model(tmp_path, "SIMPLE_PINHOLE", True, **kw)
+    a, b = read_dataset(dd), read_dataset(dp)
+    fa = {tuple(np.round(a.points3d[r], 9)) for r in _flags(check_dataset(a, sigma_px=0.3))}
+    fb = {tuple(np.round(b.points3d[r], 9)) for r in _flags(check_dataset(b, sigma_px=0.3))}
+    both = {tuple(np.round(x, 9)) for x in a.points3d} & {tuple(np.round(x, 9)) for x in b.points3d}
+    assert len(both) > 150 and fa & both == fb & both and len(fa & both) >= 8
+
+
+def test_flags_agree_with_maximum_likelihood_in_the_distorted_image_with_per_image_cameras(tmp_path):
+    """Strong distortion (FULL_OPENCV), every image its own camera, 1 px of noise in the image: Cohen's kappa of
+    the check's flags against the image-frame gold standard at the same false-alarm rate is at least 0.9 (the
+    issue's goal; the committed table docs/realdata/colmap-agreement.md measures larger models)."""
+    from numeric.measured.agreement import agreement
+    d, _ = _model(tmp_path, "FULL_OPENCV", True, m=20, n=500, sigma_px=1.0, mismatches=25, seed=6, per_image=True)
+    row = agreement(read_dataset(d))
+    assert row["kappa"] >= 0.9 and row["auc"] >= 0.97, row
+    assert abs(row["sigma_px"] - 1.0) < 0.1 and abs(row["gold_sigma_px"] - 1.0) < 0.1, row
+
+
+@pytest.mark.parametrize("binary", [True, False], ids=["bin", "txt"])
+def test_write_filtered_round_trips_through_pycolmap(tmp_path, binary, capsys):
+    import pycolmap
+    d, planted = _model(tmp_path, "OPENCV", binary, m=6, n=150, sigma_px=0.0, mismatches=8, seed=7)
+    out = tmp_path / "filtered"
+    assert main(["check", str(d), "--sigma-px", "0.5", "--write-filtered", str(out)]) == 0
+    assert "wrote " in capsys.readouterr().out
+    ext = "bin" if binary else "txt"
+    assert all((out / f"{p}.{ext}").is_file() for p in ("cameras", "images", "points3D"))
+    before, after = pycolmap.Reconstruction(str(d)), pycolmap.Reconstruction(str(out))
+    assert after.num_images() == before.num_images()
+    assert after.compute_num_observations() == before.compute_num_observations() - len(planted)
+    res = check_dataset(read_dataset(out), sigma_px=0.5)
+    assert not _flags(res) and res["summary"]["points"]["tested"] == len(read_dataset(d).point_tracks)
+    assert main(["check", str(d), "--write-filtered", str(out)]) == 2          # never over an existing model
+    assert "not an empty directory" in capsys.readouterr().err
+
+
+def test_check_json_carries_point3d_ids_and_image_names(tmp_path, capsys):
+    d, planted = _model(tmp_path, "SIMPLE_RADIAL", True, m=5, n=80, sigma_px=0.5, mismatches=4, seed=8)
+    assert main(["check", str(d), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    ds = read_dataset(d)
+    ids = {t["id"] for t in doc["tracks"]}
+    assert ids == {int(i) for i in ds.point_ids}
+    for t in doc["tracks"]:
+        assert t["images"] == [f"img{v:04d}.jpg" for v in t["views"]]
+    assert [i["image"] for i in doc["images"]] == [f"img{v:04d}.jpg" for v in range(5)]
+    assert all(i["sigma_px"] is not None for i in doc["images"])
+
+
+def test_vgg_sequence_through_colmap_text_and_binary_reads_back_the_same(tmp_path):
+    ds = read_dataset(VGG / "merton-college-1")
+    for binary in (False, True):
+        out = tmp_path / ("b" if binary else "t")
+        write_colmap(ds, out, binary=binary)
+        back = read_dataset(out)
+        assert back.layout == "colmap" and back.m == ds.m and ((back.point_tracks >= 0) == (ds.point_tracks >= 0)).all()
+        assert back.rays is None                        # PINHOLE cameras: the pinhole path, K exactly
+        for v in range(ds.m):
+            a = back.calibrated_corners(v)[back.point_tracks[:, v][back.point_tracks[:, v] >= 0]]
+            b = ds.calibrated_corners(v)[ds.point_tracks[:, v][ds.point_tracks[:, v] >= 0]]
+            assert np.abs(a - b).max() < 1e-12
+            assert np.abs(back.cameras[v].R - ds.cameras[v].R).max() < 1e-12
+            assert np.abs(back.cameras[v].t - ds.cameras[v].t).max() < 1e-12
+        assert np.array_equal(back.points3d, ds.points3d)
+        assert list(back.point_ids) == list(range(1, len(ds.point_tracks) + 1))
+
+
+def test_writer_refuses_skew(tmp_path):
+    from numeric.measured.dataset import DatasetError
+    with pytest.raises(DatasetError, match="skew"):
+        write_colmap(read_dataset(VGG / "model-house"), tmp_path / "never")
+    assert not (tmp_path / "never").exists()
+
+
+def _text_model(tmp_path):
+    d = tmp_path / "txt"
+    write_colmap(read_dataset(VGG / "merton-college-1"), d)
+    return d
+
+
+def _edit(f: Path, match, new):
+    lines = f.read_text().splitlines()
+    k = next(i for i, ln in enumerate(lines) if match(ln))
+    lines[k] = new(lines[k])
+    f.write_text("\n".join(lines) + "\n")
+
+
+def _is_point(ln):
+    return ln.strip() and not ln.startswith("#")
+
+
+def test_a_point_seen_once_is_skipped_and_counted_not_fatal(tmp_path):
+    ds = read_dataset(VGG / "merton-college-1")
+    ds.point_tracks[0, np.flatnonzero(ds.point_tracks[0] >= 0)[1:]] = -1        # point 1 seen in one image only
+    write_colmap(ds, tmp_path / "m", binary=True)
+    back = read_dataset(tmp_path / "m")
+    assert len(back.point_tracks) == 716 and "1 point(s) seen in fewer than 2 images skipped" in back.notes
+    assert 1 not in set(back.point_ids.tolist())
+
+
+def test_a_point_observed_twice_in_one_image_keeps_the_observation_nearest_its_reprojection(tmp_path):
+    """COLMAP lets a track hold two features of one image (seen in a real model: 72 of 2707 points)."""
+    d = _text_model(tmp_path)
+    ds = read_dataset(d)
+    # image 1's 2-D points: append a far keypoint and give it to point 1's track as a second observation in image 1
+    lines = (d / "images.txt").read_text().splitlines()
+    body = [k for k, ln in enumerate(lines) if _is_point(ln)]
+    pts = lines[body[1]].split()
+    n2d = len(pts) // 3
+    lines[body[1]] = lines[body[1]] + " 5.5 5.5 1"
+    (d / "images.txt").write_text("\n".join(lines) + "\n")
+    _edit(d / "points3D.txt", _is_point, lambda ln: ln + f" 1 {n2d}")
+    back = read_dataset(d)
+    assert any("1 observation(s) of a point in an image that already had one" in n for n in back.notes), back.notes
+    a = back.calibrated_corners(0)[back.point_tracks[0, 0]]
+    b = ds.calibrated_corners(0)[ds.point_tracks[0, 0]]
+    assert np.abs(a - b).max() < 1e-12
+
+
+def _truncate(f: Path, n: int):
+    f.write_bytes(f.read_bytes()[:n])
+
+
+def _bin_model(tmp_path):
+    d = tmp_path / "bin"
+    write_colmap(read_dataset(VGG / "merton-college-1"), d, binary=True)
+    return d
+
+
+def _nan_point_model(tmp_path):
+    ds = read_dataset(VGG / "merton-college-1")
+    ds.points3d = ds.points3d.copy()
+    ds.points3d[2, 1] = np.nan
+    write_colmap(ds, tmp_path / "nan", binary=True)     # pycolmap writes a NaN into points3D.bin as it is
+    return tmp_path / "nan"
+
+
+def _nan_pixel_model(tmp_path):
+    ds = read_dataset(VGG / "merton-college-1")
+    ds.corners[1] = ds.corners[1].copy()
+    row = int(np.flatnonzero(ds.point_tracks[:, 1] >= 0)[5])
+    ds.corners[1][ds.point_tracks[row, 1]] = [np.inf, 3.0]
+    write_colmap(ds, tmp_path / "inf", binary=True)
+    return tmp_path / "inf"
+
+
+BAD = {
+    "truncated images.bin": (_bin_model, lambda d: _truncate(d / "images.bin", 100), "images.bin"),
+    "count past the size": (_bin_model, lambda d: (d / "points3D.bin").write_bytes(
+        (10 ** 9).to_bytes(8, "little") + (d / "points3D.bin").read_bytes()[8:200]), "cannot fit"),
+    "empty cameras.bin": (_bin_model, lambda d: (d / "cameras.bin").write_bytes(b""), "truncated"),
+    "unknown camera model": (_text_model, lambda d: _edit(d / "cameras.txt", _is_point,
+                                                          lambda ln: ln.replace("PINHOLE", "PINHOLEX")),
+                             "cannot read the COLMAP text model"),
+    "garbage in points3D.txt": (_text_model, lambda d: (d / "points3D.txt").write_text(
+        (d / "points3D.txt").read_text() + "garbage line\n"), "cannot read the COLMAP text model"),
+    "missing images": (_text_model, lambda d: (d / "images.txt").unlink(), "needs cameras, images and points3D"),
+    "parameter count": (_text_model, lambda d: _edit(d / "cameras.txt", _is_point, lambda ln: ln + " 7"),
+                        "cannot read the COLMAP text model"),
+    "unknown camera id": (_text_model, lambda d: _edit(d / "images.txt", _is_point,
+                                                       lambda ln: " ".join(ln.split()[:8] + ["9", "x"])), "cannot read"),
+    "non-finite translation": (_text_model, lambda d: _edit(d / "images.txt", _is_point, lambda ln: " ".join(
+        ln.split()[:5] + ["inf"] + ln.split()[6:])), "cannot read the COLMAP text model"),
+    "non-finite point": (_text_model, lambda d: _edit(d / "points3D.txt", _is_point, lambda ln: " ".join(
+        ln.split()[:1] + ["nan"] + ln.split()[2:])), "cannot read the COLMAP text model"),
+    "non-finite point in a binary model": (_nan_point_model, lambda d: None, "point 3 is not finite"),
+    "non-finite pixel in a binary model": (_nan_pixel_model, lambda d: None, "a 2-D point that is not finite"),
+    "2-D index past the end": (_text_model, lambda d: _edit(d / "points3D.txt", _is_point, lambda ln: " ".join(
+        ln.split()[:9] + ["99999"] + ln.split()[10:])), "cannot read the COLMAP text model"),
+    "binary and text mixed": (_bin_model, lambda d: (d / "points3D.bin").rename(d / "points3D.txt"),
+                              "all .bin or all .txt"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_a_malformed_model_is_one_line_exit_2(case, tmp_path, capsys):
+    make, spoil, needle = BAD[case]
+    d = make(tmp_path)
+    spoil(d)
+    assert main(["check", str(d)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("mvrank: error:") and needle in err[0], err
+
+
+def test_the_model_size_limit_is_stated_and_configurable(tmp_path, capsys):
+    d = _bin_model(tmp_path)
+    assert main(["check", str(d), "--max-model-bytes", "1000"]) == 2
+    err = capsys.readouterr().err
+    assert "more than the limit of 1000" in err and "--max-model-bytes" in err
+    assert main(["check", str(d), "--max-model-bytes", "100000000"]) == 0
+
+
+def test_benchmark_runs_on_a_colmap_model(tmp_path, capsys):
+    d, _ = _model(tmp_path, "OPENCV", True, m=5, n=120, sigma_px=0.5, mismatches=0, seed=9)
+    out = tmp_path / "bench"
+    assert main(["benchmark", str(d), "--replicates", "1", "--out", str(out)]) == 0
+    doc = json.loads((out / "benchmark.json").read_text())
+    assert [r["dataset"] for r in doc["mismatch"]][:1] == [d.name]
+
+
+def test_a_vgg_track_in_one_view_is_skipped_and_counted(tmp_path):
+    d = tmp_path / "merton"
+    shutil.copytree(VGG / "merton-college-1", d)
+    f = d / "nview-corners"
+    lines = f.read_text().splitlines()
+    lines[4] = "* 3 *"
+    f.write_text("\n".join(lines) + "\n")
+    ds = read_dataset(d)
+    assert len(ds.point_tracks) == 716 and any("1 point track(s)" in n for n in ds.notes)
+    assert 4 not in set(ds.point_ids.tolist()) and ds.point_ids[4] == 5
+
+
+@pytest.mark.parametrize("model", sorted(sc.MODELS))
+def test_the_synthetic_cameras_are_invertible_over_the_whole_image(model):
+    """The premise of the tests above: at the nominal parameters every pixel of the image has a ray (a planted
+    mismatch anywhere in the image is tested, not dropped), and a ray projects back to its pixel."""
+    from numeric.measured.camera_models import project, pycolmap_camera, rays
+    cam = pycolmap_camera(model, *sc.SIZE, sc._camera_params(model, 500.0))
+    g = np.stack(np.meshgrid(np.linspace(0, sc.SIZE[0] - 1, 50), np.linspace(0, sc.SIZE[1] - 1, 40)), -1).reshape(-1, 2)
+    x, J, ok = rays(cam, g)
+    assert ok.all() and np.abs(project(cam, x) - g).max() < 1e-6
+    h = 1e-2            # J is d x / d u: against a central difference of the inverse map (COLMAP's iteration)
+    for j in range(2):
+        e = np.eye(2)[j] * h
+        d = (rays(cam, g + e)[0] - rays(cam, g - e)[0]) / (2 * h)
+        rel = np.linalg.norm(d - J[:, :, j], axis=1) / np.linalg.norm(J[:, :, j], axis=1)
+        assert rel.max() < 1e-5, rel.max()          # measured <= 7.4e-7 (FULL_OPENCV, h = 0.01 px)
