@@ -285,3 +285,43 @@ def test_the_synthetic_cameras_are_invertible_over_the_whole_image(model):
         d = (rays(cam, g + e)[0] - rays(cam, g - e)[0]) / (2 * h)
         rel = np.linalg.norm(d - J[:, :, j], axis=1) / np.linalg.norm(J[:, :, j], axis=1)
         assert rel.max() < 1e-5, rel.max()          # measured <= 7.4e-7 (FULL_OPENCV, h = 0.01 px)
+
+
+# ---------------------------------------------------------------- the committed agreement table
+AGREEMENT = ROOT / "docs" / "realdata" / "colmap-agreement.json"
+QUICK_ROWS = {"simple-radial-shared", "opencv-shared", "fisheye-shared", "model-house-opencv",
+              "merton-college-1-simple-radial"}
+
+
+def _tool():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("colmap_agreement", ROOT / "tools" / "colmap_agreement.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_committed_agreement_table_is_what_the_code_computes():
+    """The quick rows recomputed. Tolerance: a track near its threshold may flip on another machine (the statistic
+    is float64 through COLMAP's iterative undistortion), so flag counts within 2 tracks and kappa within 0.02 (two
+    flipped tracks among ~40 flagged of 600 move kappa by < 0.02); sigma to 1e-6 relative (a median of closed forms)."""
+    tool = _tool()
+    committed = {r["label"]: r for r in json.loads(AGREEMENT.read_text())["rows"]}
+    got = tool.compute(QUICK_ROWS)
+    assert {r["label"] for r in got["rows"]} == QUICK_ROWS
+    for r in got["rows"]:
+        c = committed[r["label"]]
+        assert (r["views"], r["tracks"], r["cameras"]) == (c["views"], c["tracks"], c["cameras"])
+        assert abs(r["flagged"] - c["flagged"]) * r["tracks"] <= 2 and abs(r["gold_flagged"] - c["gold_flagged"]) * r["tracks"] <= 2
+        assert abs(r["kappa"] - c["kappa"]) <= 0.02 and abs(r["auc"] - c["auc"]) <= 0.02
+        assert r["sigma_px"] == pytest.approx(c["sigma_px"], rel=1e-6)
+
+
+def test_the_agreement_markdown_is_rendered_from_its_json_and_meets_the_goal_it_states():
+    tool = _tool()
+    doc = json.loads(AGREEMENT.read_text())
+    assert (ROOT / "docs" / "realdata" / "colmap-agreement.md").read_text() == tool.to_markdown(doc)
+    met = all(r["kappa"] >= doc["goal"]["kappa"] and r["auc"] >= doc["goal"]["auc"] for r in doc["rows"])
+    assert doc["goal"]["met"] == met
+    assert {r["label"] for r in doc["rows"]} == {label for label, _, _ in tool.SYNTHETIC} | \
+        {f"{n}-{m.lower().replace('_', '-')}" for n, m in tool.SEQUENCES}

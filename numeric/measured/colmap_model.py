@@ -218,23 +218,27 @@ def write_filtered(ds: Dataset, drop_observations, drop_tracks, out) -> None:
 
 
 def write_colmap(ds: Dataset, folder, binary: bool = False) -> None:
-    """A dataset's cameras, corners and point tracks as a COLMAP model (one camera and image per view, each camera
-    of the view's model and parameters, ``PINHOLE`` from ``K`` where none); 3-D points from ``points3d`` (zeros
+    """A dataset's cameras, corners and point tracks as a COLMAP model (an image per view, one camera per distinct
+    model and parameters, ``PINHOLE`` from ``K`` where none); 3-D points from ``points3d`` (zeros
     where there are none), POINT3D_ID the dataset's own for a COLMAP dataset, the row + 1 otherwise. Refuses a ``K`` with skew (no COLMAP model has one). Lines are not written."""
     import pycolmap
     r = pycolmap.Reconstruction()
+    ids: dict[tuple, int] = {}
     for v, c in enumerate(ds.cameras):
         K = c.K
         if abs(K[0, 1]) > 1e-9 * abs(K[0, 0]):
             raise DatasetError(f"{c.name or f'view {v}'}: skew {K[0, 1]:.3g} px cannot be written as a COLMAP camera")
         if c.params:
-            cam = pycolmap_camera(c.model, *c.size, c.params)
+            spec = (c.model, tuple(c.size), tuple(c.params))
         else:
             size = (int(np.ceil(2 * K[0, 2] + 1)), int(np.ceil(2 * K[1, 2] + 1)))
-            cam = pycolmap_camera("PINHOLE", *size, (K[0, 0], K[1, 1], K[0, 2] + HALF, K[1, 2] + HALF))
-        cam.camera_id = v + 1
-        r.add_camera_with_trivial_rig(cam)
-        im = pycolmap.Image(name=c.name or f"view{v:03d}", camera_id=v + 1, image_id=v + 1)
+            spec = ("PINHOLE", size, (K[0, 0], K[1, 1], K[0, 2] + HALF, K[1, 2] + HALF))
+        if spec not in ids:                  # views with the same camera share it, as COLMAP writes them
+            ids[spec] = len(ids) + 1
+            cam = pycolmap_camera(spec[0], *spec[1], spec[2])
+            cam.camera_id = ids[spec]
+            r.add_camera_with_trivial_rig(cam)
+        im = pycolmap.Image(name=c.name or f"view{v:03d}", camera_id=ids[spec], image_id=v + 1)
         im.points2D = pycolmap.Point2DList([pycolmap.Point2D(np.asarray(u, float) + HALF) for u in ds.corners[v]])
         pose = pycolmap.Rigid3d(pycolmap.Rotation3d(np.asarray(c.R, float)), np.asarray(c.t, float))
         r.add_image_with_trivial_frame(im, pose)
