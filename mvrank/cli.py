@@ -93,6 +93,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--top", type=int_in("--top", 0, 100000), default=10,
                    help="datasets: how many of the worst flagged tracks to list (default: 10)")
     c.add_argument("--json", action="store_true", help="machine-readable output (strict JSON)")
+    c.add_argument("--noise", choices=("uniform", "image"), default="uniform", help="datasets: the noise model: one "
+                   "sigma per kind (uniform, default), or a relative sigma fitted per image and kind, segments' end "
+                   "points also scaled by sqrt(median length / length) (image; docs/realdata/noise-models.md)")
     c.add_argument("--write-filtered", metavar="DIR", help="datasets: write the dataset without what the check "
                    "rejects (a flagged track's suspect observation where leaving it out makes the track consistent, "
                    "the whole track otherwise) to the new directory DIR, in the input's format")

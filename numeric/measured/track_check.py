@@ -14,6 +14,10 @@ line). Under the noise model (Gaussian, ``sigma`` px per image coordinate of a c
   view, the reference included), with whether that removal makes it consistent; a point in 2 views or a line in 3
   has no suspect (one view fewer leaves no constraint).
 
+``noise="image"`` (``--noise image``) replaces the one ``sigma`` per kind by ``sigma w`` per observation, ``w`` a
+fitted relative level per image and, for segments, ``sqrt(L_ref / L)`` of its length (:mod:`numeric.measured.noise_model`);
+scores are then in pixels at the level ``sigma``.
+
 For lines the one-step linearisation depends on which view's plane carries ``L`` and overestimates in the upper
 tail; where the decision depends on it (a value at reference 0 above the threshold) the statistic is the smallest
 over the choice of reference view, which is the closest to the maximum-likelihood value (measured on synthetic tracks in
@@ -80,7 +84,11 @@ def groups(ds: Dataset, kind: str, rows=None) -> list[Group]:
 def statistic(kind: str, meas: np.ndarray, V: TrackViews, refine_above=None) -> tuple[np.ndarray, int]:
     """The default rank statistic (chi^2 in px^2, degrees of freedom) of tracks with the same number of views.
 
-    For lines the one-step linearisation depends on which view carries ``L`` and mostly overestimates in the upper
+    ``noise="image"`` (``--noise image``) replaces the one ``sigma`` per kind by ``sigma w`` per observation, ``w`` a
+fitted relative level per image and, for segments, ``sqrt(L_ref / L)`` of its length (:mod:`numeric.measured.noise_model`);
+scores are then in pixels at the level ``sigma``.
+
+For lines the one-step linearisation depends on which view carries ``L`` and mostly overestimates in the upper
     tail; the statistic is the smallest over the choice of reference view for the tracks whose value at reference
     0 exceeds ``refine_above`` (px^2; ``None``: every track), all those references in one batch."""
     if kind == "point":
@@ -142,7 +150,23 @@ def suspects(g: Group, idx: np.ndarray, sigma: float, alpha: float) -> tuple[np.
     return g.views[idx, cand[np.arange(len(idx)), best]], ok
 
 
-def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEFAULT_FALSE_ALARM) -> dict:
+def reweighted(ds: Dataset, kind: str, gs: list[Group], noise: str) -> tuple[list[Group], np.ndarray]:
+    """The groups under a noise model of :mod:`numeric.measured.noise_model` (``"uniform"``: as they are; ``"image"``:
+    a relative sigma per image, and for segments per length) and the fitted per-image scales."""
+    from numeric.measured.noise_model import fit_image_scales, length_weights, weighted
+    if noise == "uniform" or not gs:
+        return gs, np.ones(ds.m)
+    base = length_weights(gs)[0] if kind == "line" else [np.ones(g.views.shape) for g in gs]
+    s = fit_image_scales(ds.m, gs, base)
+    out = []
+    for g, b in zip(gs, base):
+        meas, V = weighted(g.meas, g.V, b * s[g.views])
+        out.append(Group(kind, g.rows, g.views, meas, V))
+    return out, s
+
+
+def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEFAULT_FALSE_ALARM,
+                  noise: str = "uniform") -> dict:
     """Every track's score, verdict and suspect view; the summary per kind and per image (module docstring).
 
     Each track record names the dataset's own identities: ``id`` (COLMAP: POINT3D_ID; VGG: the match file's row,
@@ -155,7 +179,7 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
     names = [ds.image_name(v) for v in range(ds.m)]
     for kind in ("point", "line"):
         total = len(ds.point_tracks if kind == "point" else ds.line_tracks)
-        gs = groups(ds, kind)
+        gs, scales = reweighted(ds, kind, groups(ds, kind), noise)
         stats = [statistic(kind, g.meas, g.V, refine_above=np.inf) for g in gs]     # reference 0 only
         chi = np.concatenate([c for c, _ in stats]) if stats else np.zeros(0)
         dof = np.concatenate([np.full(len(c), d) for c, d in stats]) if stats else np.zeros(0)
@@ -198,11 +222,13 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
         summary[kind + "s"] = {"tracks": total, "tested": int(len(chi)), "flagged": flagged_n,
                                "untested": int(total - len(chi)), "sigma_px": sigma,
                                "sigma_source": "given" if sigma_px is not None else "estimated from the tracks"}
+        if noise != "uniform":
+            summary[kind + "s"]["image_scales"] = [float(x) for x in scales]
     tracks.sort(key=lambda r: (r["kind"] != "point", r["row"]))
     images = [{"view": v, "image": names[v], "observations": int(per_image["observations"][v]),
                "flagged": int(per_image["flagged"][v]), "suspect": int(per_image["suspect"][v]),
                "sigma_px": float(np.sqrt(np.median(norm_at[v]))) if norm_at[v] else None} for v in range(ds.m)]
-    return {"dataset": ds.name, "source": ds.source, "views": ds.m, "false_alarm": alpha,
+    return {"dataset": ds.name, "source": ds.source, "views": ds.m, "false_alarm": alpha, "noise": noise,
             "summary": {"sigma_px": sigma_px, **summary, "seconds": time.perf_counter() - t0},
             "notes": list(ds.notes), "images": images, "tracks": tracks}
 
@@ -263,10 +289,11 @@ def render(res: dict, top: int = 10) -> str:
                    f"{len(sig_img)} images")
     for kind, share in high:
         out.append(f"warning: {100 * share:.1f} % of the {kind} are flagged at a nominal {100 * alpha:g} %: the "
-                   "residuals have a heavier tail than one Gaussian sigma (the median estimate) allows, e.g. noise "
-                   "that differs between images or features, or many mismatches. Give the noise level you trust "
-                   "(--sigma-px) or a smaller --false-alarm to flag fewer; the flags then rank tracks by how far off "
-                   "they are")
+                   "residuals have a heavier tail than one Gaussian sigma (the median estimate) allows: noise that "
+                   "differs from track to track, or many real mismatches (on the VGG sequences a noise level per "
+                   "image and segment length, --noise image, does not remove it: docs/realdata/noise-models.md). "
+                   "Give the noise level you trust (--sigma-px) or a smaller --false-alarm to flag fewer; the "
+                   "worst tracks below are ranked by how far off they are either way")
     if not s["points"]["tracks"] and not s["lines"]["tracks"]:
         out.append("the dataset has no point or line tracks: nothing to test")
     out.append(f"checked in {s['seconds']:.2f} s")
