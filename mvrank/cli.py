@@ -124,11 +124,13 @@ def build_parser() -> argparse.ArgumentParser:
                         "(lambda x_i = R_i X + T_i, X in the reference view's frame; T up to scale). Errors: rotation "
                         "and translation direction (degrees) against the cameras decomposed from the dataset's P, "
                         "structure against its 3-D points after a similarity alignment.")
-    rc.add_argument("dataset", help="dataset directory (the VGG layout or a COLMAP text model)")
+    rc.add_argument("dataset", help="dataset directory (the VGG layout or a COLMAP model, binary or text)")
     rc.add_argument("--method", choices=("all",) + RECONSTRUCT_METHODS, default="all",
                     help="eight-point (pairwise, reference to each view), points (Algorithm 1, points only), mixed "
-                    "(Algorithm 1 with free lines and the point-on-line incidences found in the data), "
-                    "bundle-adjustment (points and lines, Huber loss, from Algorithm 1 with points); default: all")
+                    "(Algorithm 1 with free lines and the point-on-line incidences found in the data; skipped without "
+                    "lines), incremental (every view posed from the view graph by resection), bundle-adjustment "
+                    "(points and lines, Huber loss, from the start of least cost: points or incremental); default: "
+                    "all. A method that fails is reported with its reason; the others are kept")
     rc.add_argument("--reference", type=int_in("--reference", 0, 100000), default=0,
                     help="the reference view, 0-based (default: 0)")
     rc.add_argument("--json", action="store_true", help="machine-readable output (strict JSON)")

@@ -10,7 +10,7 @@ from numeric.base import limits as L
 
 from .common import UsageError, bar, out_dir, progress, run_pool
 
-RECONSTRUCT_METHODS = ("eight-point", "points", "mixed", "bundle-adjustment")  # numeric.motion.reconstruct.METHODS
+RECONSTRUCT_METHODS = ("eight-point", "points", "mixed", "incremental", "bundle-adjustment")  # numeric.motion.reconstruct.METHODS
 
 
 def cmd_reconstruct(args) -> int:

@@ -136,7 +136,8 @@ def test_committed_table_is_what_the_code_computes():
     committed = next(d for d in doc["datasets"] if d["dataset"] == "merton-college-1")
     from numeric.measured.readers import read_dataset
     fresh = rc.reconstruct(read_dataset(ROOT / "data" / "vgg" / "merton-college-1"))
-    rel = {"eight-point": 1e-9, "points": 1e-6, "mixed": 1e-6, "bundle-adjustment": 1e-5}
+    # incremental: closed forms (eight-point, DLT) and 10 Gauss-Newton steps per resection: 1e-6 relative
+    rel = {"eight-point": 1e-9, "points": 1e-6, "mixed": 1e-6, "incremental": 1e-6, "bundle-adjustment": 1e-5}
     for a, b in zip(committed["methods"], fresh["methods"]):
         assert (a["method"], a["rejected_tracks"], a["converged"]) == (b["method"], b["rejected_tracks"], b["converged"])
         if a["iterations"] is None or b["iterations"] is None:
@@ -199,3 +200,82 @@ def test_bundle_adjustment_from_the_truth_reaches_the_same_minimum():
     b = bundle_adjust(ds, truth, 0.5, obs)
     assert b["converged"] and b["cost"][1] == pytest.approx(a["cost"][1], rel=1e-6)
     assert rc.rotation_error_deg(a["R"], b["R"]).max() < 1e-4
+
+
+# ---------------------------------------------------------------- COLMAP models: every view, no traceback
+def _colmap_model(tmp_path, m=20, n=800, seed=41, **kw):
+    from numeric.measured import synthetic_colmap as sc
+    from numeric.measured.colmap_model import write_colmap
+    ds, _ = sc.scene("OPENCV", m=m, n=n, sigma_px=0.5, mismatches=n // 50, seed=seed, per_image=True, arc_deg=90,
+                     window=8, **kw)
+    d = tmp_path / "model"
+    write_colmap(ds, d, binary=True)
+    return d
+
+
+def test_incremental_poses_every_view_and_bundle_adjustment_reaches_the_models_optimum(tmp_path, capsys):
+    """A 20-image binary model with per-image OPENCV cameras, tracks seen by neighbouring views only (the reference
+    shares tracks with 4 views): incremental poses all 20; bundle adjustment starts from the least start cost and
+    ends within 0.02 deg (median) of the optimum it reaches from the true poses (measured 0.004); view records carry
+    image names; mixed is skipped (no lines); the output notes the undistortion."""
+    import importlib.util
+    d = _colmap_model(tmp_path)
+    assert main(["reconstruct", str(d), "--json", "--method", "bundle-adjustment"]) == 0
+    ba = json.loads(capsys.readouterr().out)["methods"][0]
+    assert len(ba["views"]) == 20 and [v["image"] for v in ba["views"]] == [f"img{v:04d}.jpg" for v in range(20)]
+    assert ba["start"] == min(ba["start_costs"], key=ba["start_costs"].get)
+    spec = importlib.util.spec_from_file_location("reconstruct_colmap", ROOT / "tools" / "reconstruct_colmap.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    from numeric.measured.readers import read_dataset
+    und = read_dataset(d).undistorted()
+    opt = tool.optimum_from_truth(und, ba["sigma_px"])
+    R = np.array([v["R"] for v in ba["views"]])
+    assert np.median(rc.rotation_error_deg(R[1:], opt["R"][1:])) < 0.02
+    doc = rc.reconstruct(read_dataset(d), ("mixed", "incremental"))
+    assert doc["methods"][0]["skipped"].startswith("the dataset has no line tracks")
+    assert len(doc["methods"][1]["views"]) == 20
+    assert doc["notes"] == ["distorted cameras: the methods run on the corners moved to their pinhole images"]
+
+
+def test_a_method_that_fails_is_reported_and_the_others_are_kept(tmp_path, monkeypatch, capsys):
+    """A singular system in one method (numpy's LinAlgError, as bundle adjustment once raised on a real model)
+    is a reported failure of that method; the methods that finished stay in the output; exit 0, no traceback."""
+    from numeric.motion import tracks_bundle
+
+    def singular(*a, **k):
+        raise np.linalg.LinAlgError("Singular matrix")
+    monkeypatch.setattr(tracks_bundle, "bundle_adjust", singular)
+    assert main(["reconstruct", str(ROOT / "data" / "vgg" / "merton-college-1")]) == 0
+    out = capsys.readouterr().out
+    assert "bundle-adjustment failed: LinAlgError: Singular matrix" in out and "Traceback" not in out
+    assert all(f"\n{m} " in out for m in ("eight-point", "points", "mixed", "incremental"))
+
+
+def test_bundle_adjustment_that_ends_above_its_start_keeps_the_start(monkeypatch):
+    """The rule "never worse than its own start": a result whose cost is above the start's is replaced by the
+    start and the note says so."""
+    from numeric.measured.readers import read_dataset
+    from numeric.motion import tracks_bundle
+    real = tracks_bundle.bundle_adjust
+
+    def worse(ds, f, *a, **k):
+        out = real(ds, f, *a, **k)
+        out["cost"] = [out["cost"][0], 2 * out["cost"][0]]
+        return out
+    monkeypatch.setattr(tracks_bundle, "bundle_adjust", worse)
+    ds = read_dataset(ROOT / "data" / "vgg" / "merton-college-1")
+    ba = rc.reconstruct(ds, ("bundle-adjustment",))["methods"][0]
+    assert "ended above its start's cost: the start is kept" in ba["note"]
+    start = rc.reconstruct(ds, (ba["start"],))["methods"][0]
+    assert ba["errors"]["median_rotation_deg"] == pytest.approx(start["errors"]["median_rotation_deg"], rel=1e-9)
+
+
+def test_algorithm1_is_left_out_of_all_on_many_views_but_runs_when_asked(tmp_path):
+    from numeric.measured.readers import read_dataset
+    d = _colmap_model(tmp_path, m=rc.A1_DEFAULT_MAX_VIEWS + 1, n=900, seed=42)
+    ds = read_dataset(d)
+    doc = rc.reconstruct(ds, rc.METHODS)
+    by = {m["method"]: m for m in doc["methods"]}
+    assert "left out of --method all" in by["points"]["skipped"] and "--method points runs it" in by["points"]["skipped"]
+    assert by["bundle-adjustment"]["start"] == "incremental" and len(by["incremental"]["views"]) == ds.m

@@ -4,6 +4,7 @@
   and its readers (VGG layout; COLMAP through :mod:`numeric.measured.colmap_model`, binary or text, every camera
   model, with :mod:`numeric.measured.camera_models` carrying each observation's noise through its undistortion);
 * :mod:`numeric.measured.filtered` -- the dataset without what the check rejects, in the input's format;
+* :mod:`numeric.measured.noise_model` -- noise per image and segment length (``mvrank check --noise image``);
 * :mod:`numeric.measured.mv_rows`, :mod:`numeric.measured.track_scores` -- the rows of M (50) over many tracks
   and the per-track tests (first-order chi^2, gold standard, Sampson);
 * :mod:`numeric.measured.track_check` -- ``mvrank check DATASET``: every track decided, the suspect view;

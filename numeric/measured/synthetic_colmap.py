@@ -4,7 +4,8 @@
   looking at ``n`` points uniform in ``[-3, 3]^3``, each camera of one COLMAP model (:data:`MODELS`: its parameters
   at focal length ``f``, image ``1000 x 750``, principal point at the centre); ``per_image`` draws every image its
   own camera (focal length and distortion scaled by a factor uniform in ``[0.8, 1.2]``); ``distortion`` scales
-  every distortion coefficient. A point is observed where
+  every distortion coefficient; ``window`` keeps a point to the views within ``window // 2`` of a view drawn for
+  it (a sequence's tracks are seen by neighbouring views). A point is observed where
   it projects inside the image, each such observation kept with probability ``seen_share`` (real tracks are short); the pixel noise, Gaussian ``sigma_px`` per coordinate, is added in the distorted
   image (where a detector's noise lives); ``mismatches`` tracks of at least 3 views get one observation moved to
   a uniform point of the image at least 20 px from the true one. All from ``default_rng(seed)``.
@@ -53,11 +54,12 @@ def _view(model: str, params: tuple, R, t, name: str) -> ViewCamera:
 
 def scene(model: str = "OPENCV", m: int = 8, n: int = 400, sigma_px: float = 1.0, mismatches: int = 0,
           seed: int = 0, f: float = 500.0, per_image: bool = False, arc_deg: float = 60.0, seen_share: float = 1.0,
-          distortion: float = 1.0):
+          distortion: float = 1.0, window: int | None = None):
     """(dataset, planted) with ``planted`` the ``{row: view}`` of each moved observation (module docstring)."""
     rng = np.random.default_rng(seed)
     arc = arc_cameras(rng, m, arc_deg)
     X = rng.uniform(-3, 3, (n, 3))
+    centre = rng.integers(0, m, n) if window is not None else None    # a point seen near its own view, as in a video
     cams, corners, pix = [], [], np.full((n, m, 2), np.nan)
     for v, a in enumerate(arc):
         s = rng.uniform(0.8, 1.2, 2) if per_image else np.ones(2)
@@ -66,6 +68,8 @@ def scene(model: str = "OPENCV", m: int = 8, n: int = 400, sigma_px: float = 1.0
         u = project(pycolmap_camera(model, *SIZE, cams[-1].params), xc[:, :2] / xc[:, 2:])
         inside = (xc[:, 2] > 0) & (u >= 0).all(1) & (u[:, 0] <= SIZE[0] - 1) & (u[:, 1] <= SIZE[1] - 1)
         inside &= rng.uniform(size=n) < seen_share
+        if window is not None:
+            inside &= np.abs(centre - v) <= window // 2
         noise = rng.normal(size=(n, 2))              # drawn for every point: the draws do not depend on the model
         pix[inside, v] = u[inside] + sigma_px * noise[inside]
     seen = np.isfinite(pix[..., 0])

@@ -1,5 +1,5 @@
-"""The calibrated measurements Algorithm 1 and bundle adjustment run on, per track, and the point-on-line
-incidences found in them."""
+"""The calibrated measurements Algorithm 1 and bundle adjustment run on, per track, the point-on-line
+incidences found in them, and the view graph (which views share which tracks)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -93,3 +93,20 @@ def find_incidences_fast(obs: Observations, px: float = INCIDENCE_PX) -> dict:
         common[ix] += 1
     return {(int(j), int(k)): sorted(set(obs.pixels[j]) & set(obs.segments[k]))
             for j, k in zip(*np.nonzero(near & (common >= 2)))}
+
+
+def visibility(obs: Observations) -> np.ndarray:
+    """``S`` (tracks x views, bool)."""
+    S = np.zeros((len(obs.points), obs.m), bool)
+    for j, pv in enumerate(obs.points):
+        S[j, list(pv)] = True
+    return S
+
+
+def start_pair(S: np.ndarray) -> tuple[int, int, int]:
+    """The pair of views sharing most point tracks (ties: lowest ``a``, then lowest ``b``) and that number."""
+    W = S.T.astype(np.int64) @ S.astype(np.int64)
+    np.fill_diagonal(W, -1)
+    W = np.triu(W, 1) - np.tril(np.ones_like(W))
+    a, b = np.unravel_index(int(np.argmax(W)), W.shape)
+    return int(a), int(b), int(W[a, b])

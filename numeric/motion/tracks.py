@@ -45,7 +45,7 @@ import numpy as np
 from numeric.motion import algorithm1
 from numeric.motion.algorithm1 import DIVERGENCE
 from numeric.measured.dataset import Dataset
-from numeric.motion.observations import INCIDENCE_PX, Observations, find_incidences_fast
+from numeric.motion.observations import INCIDENCE_PX, Observations, find_incidences_fast, start_pair, visibility
 
 REJECT_SIGMAS = 5.0
 TRIM_ROUNDS = 5
@@ -339,14 +339,11 @@ class _Alternation:
 
 
 def _start_pair(obs: Observations, views: list) -> tuple[int, int, int]:
-    best = (-1, 0, 0)
-    for i in views:
-        for k in views:
-            if i < k:
-                n = sum(1 for pv in obs.points if i in pv and k in pv)
-                best = max(best, (n, -i, -k))
-    n, a, b = best
-    return -a, -b, n
+    """The pair of ``views`` sharing most point tracks (ties: lowest first view, then lowest second) and that number,
+    from the view graph ``S^T S`` (``S`` the tracks-by-views visibility)."""
+    S = visibility(obs)[:, views]
+    a, b, n = start_pair(S)
+    return views[a], views[b], n
 
 
 def robust_sigma(residuals) -> float:
