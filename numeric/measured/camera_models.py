@@ -78,12 +78,19 @@ def rays(cam, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, np.linalg.inv(D), ok
 
 
-def observation_cameras(x: np.ndarray, J: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """``K_obs = A^{-1}`` ``(n, 3, 3)`` of observations with rays ``x``, Jacobians ``J`` at pixels ``u`` (module
-    docstring)."""
+def observation_cameras(x: np.ndarray, J: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``K_obs = A^{-1}`` and ``A`` ``(n, 3, 3)`` of observations with rays ``x``, Jacobians ``J`` at pixels ``u``
+    (module docstring); the inverse in closed form (``A`` is affine: ``[[J^{-1}, -J^{-1} b], [0, 1]]``)."""
     n = len(x)
     A = np.zeros((n, 3, 3))
     A[:, :2, :2] = J
-    A[:, :2, 2] = x - (J @ u[..., None])[..., 0]
+    b = x - (J @ u[..., None])[..., 0]
+    A[:, :2, 2] = b
     A[:, 2, 2] = 1.0
-    return np.linalg.inv(A)
+    det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
+    Ji = np.stack([np.stack([J[:, 1, 1], -J[:, 0, 1]], -1), np.stack([-J[:, 1, 0], J[:, 0, 0]], -1)], -2) / det[:, None, None]
+    K = np.zeros((n, 3, 3))
+    K[:, :2, :2] = Ji
+    K[:, :2, 2] = -(Ji @ b[..., None])[..., 0]
+    K[:, 2, 2] = 1.0
+    return K, A

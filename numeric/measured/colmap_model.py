@@ -113,13 +113,13 @@ def read_colmap(folder, max_bytes: int | None = None) -> Dataset:
         if not (np.isfinite(cams[-1].R).all() and np.isfinite(cams[-1].t).all() and np.isfinite(cam.params).all()):
             raise DatasetError(f"{folder}: image {iid} ({im.name}) has a pose or camera that is not finite")
         obs = np.asarray(im.get_observation_point2D_idxs(), dtype=np.int64)
-        p2 = im.points2D
-        xy = np.array([p2[int(j)].xy for j in obs], dtype=float).reshape(-1, 2) - HALF
+        seen = im.get_observation_points2D()                   # the same points, in the same order
+        xy = np.array([q.xy for q in seen], dtype=float).reshape(-1, 2) - HALF
         if not np.isfinite(xy).all():
             raise DatasetError(f"{folder}: image {iid} ({im.name}) has a 2-D point that is not finite")
         corners.append(xy)
         idx2d.append(obs)
-        pids.append(np.array([p2[int(j)].point3D_id for j in obs], dtype=np.int64))
+        pids.append(np.array([q.point3D_id for q in seen], dtype=np.int64))
         pviews.append(np.full(len(obs), v))
         pcorner.append(np.arange(len(obs)))
     distorted = sorted({c.model for c in cams} - set(PINHOLE_MODELS))

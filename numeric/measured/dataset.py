@@ -114,17 +114,19 @@ class Dataset:
             return np.column_stack([self.rays[view], np.ones(len(u))])
         return np.linalg.solve(self.cameras[view].K, np.column_stack([u, np.ones(len(u))]).T).T
 
-    def observation_cameras(self, views: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        """``K`` of each observation (corner ``idx`` of view ``views``, arrays of one shape ``S``) as ``S + (3, 3)``:
-        the view's ``K``, or for a distorted camera the observation's ``K_obs``."""
+    def observation_cameras(self, views: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``K`` and ``K^{-1}`` of each observation (corner ``idx`` of view ``views``, arrays of one shape ``S``) as
+        ``S + (3, 3)``: the view's, or for a distorted camera the observation's ``K_obs``."""
         views, idx = np.asarray(views), np.asarray(idx)
         if self.rays is None:
-            return np.array([c.K for c in self.cameras])[views]
+            K = np.array([c.K for c in self.cameras])
+            return K[views], np.linalg.inv(K)[views]
         from numeric.measured.camera_models import observation_cameras
         off = np.concatenate([[0], np.cumsum([len(c) for c in self.corners])])
         flat = (off[views] + idx).ravel()
-        x, J, u = (np.concatenate(a)[flat] for a in (self.rays, self.ray_jacobians, self.corners))
-        return observation_cameras(x, J, u).reshape(views.shape + (3, 3))
+        X, J, U = (np.concatenate(a)[flat] for a in (self.rays, self.ray_jacobians, self.corners))
+        K, Kinv = observation_cameras(X, J, U)
+        return K.reshape(views.shape + (3, 3)), Kinv.reshape(views.shape + (3, 3))
 
     def undistorted(self) -> "Dataset":
         """The same dataset with every corner at its pinhole image ``K x`` and no rays (itself without rays)."""

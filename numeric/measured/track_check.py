@@ -76,8 +76,8 @@ def groups(ds: Dataset, kind: str, rows=None) -> list[Group]:
         views = np.nonzero(sub[pick])[1].reshape(len(sel), k)           # row-major: each row's views increasing
         idx = tracks[sel[:, None], views]
         meas = flat[off[views] + idx]
-        Ks = ds.observation_cameras(views, idx) if kind == "point" else K[views]
-        out.append(Group(kind, sel, views, meas, TrackViews.from_world(Ks, R[views], t[views])))
+        Ks, Kinv = ds.observation_cameras(views, idx) if kind == "point" else (K[views], None)
+        out.append(Group(kind, sel, views, meas, TrackViews.from_world(Ks, R[views], t[views], Kinv)))
     return out
 
 
@@ -208,17 +208,18 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
                     np.add.at(per_image["flagged"], g.views[bad, j], 1)
                 np.add.at(per_image["suspect"], sv[sv >= 0], 1)
             scale = sigma ** 2 if sigma else 1.0
-            for n in range(len(c)):
-                vs = g.views[n].tolist()
-                tracks.append({"kind": kind, "row": int(g.rows[n]),
-                               "id": int(ids[g.rows[n]]) if ids is not None else int(g.rows[n]),
-                               "views": vs, "images": [names[v] for v in vs],
-                               "score": float(np.sqrt(c[n] / d)) if np.isfinite(c[n]) else None,
-                               "chi2": float(c[n] / scale) if np.isfinite(c[n]) else None, "dof": int(d),
-                               "consistent": bool(not bad[n]),
-                               "suspect_view": int(sv[n]) if sv[n] >= 0 else None,
-                               "suspect_image": names[sv[n]] if sv[n] >= 0 else None,
-                               "consistent_without_suspect": bool(fx[n]) if sv[n] >= 0 else None})
+            fin = np.isfinite(c)
+            score = np.sqrt(np.where(fin, c, 0.0) / d)
+            chi2n = np.where(fin, c, 0.0) / scale
+            idl = (ids[g.rows] if ids is not None else g.rows).tolist()
+            for n, (row, vs, sc, ch, f, b, s_, x) in enumerate(zip(g.rows.tolist(), g.views.tolist(), score.tolist(),
+                                                                   chi2n.tolist(), fin.tolist(), bad.tolist(),
+                                                                   sv.tolist(), fx.tolist())):
+                tracks.append({"kind": kind, "row": row, "id": idl[n], "views": vs, "images": [names[v] for v in vs],
+                               "score": sc if f else None, "chi2": ch if f else None, "dof": int(d),
+                               "consistent": not b, "suspect_view": s_ if s_ >= 0 else None,
+                               "suspect_image": names[s_] if s_ >= 0 else None,
+                               "consistent_without_suspect": x if s_ >= 0 else None})
         summary[kind + "s"] = {"tracks": total, "tested": int(len(chi)), "flagged": flagged_n,
                                "untested": int(total - len(chi)), "sigma_px": sigma,
                                "sigma_source": "given" if sigma_px is not None else "estimated from the tracks"}

@@ -55,10 +55,11 @@ class TrackViews:
     T: np.ndarray
 
     @classmethod
-    def from_world(cls, K, R, t) -> "TrackViews":
-        """From world-to-camera motions ``x_cam = R X + t`` of every view of every track."""
+    def from_world(cls, K, R, t, Kinv=None) -> "TrackViews":
+        """From world-to-camera motions ``x_cam = R X + t`` of every view of every track (``Kinv``: ``K^{-1}``
+        where the caller has it)."""
         Rr = R @ np.swapaxes(R[:, 0], -1, -2)[:, None]
-        return cls(K, np.linalg.inv(K), Rr, t - (Rr @ t[:, 0, None, :, None])[..., 0])
+        return cls(K, np.linalg.inv(K) if Kinv is None else Kinv, Rr, t - (Rr @ t[:, 0, None, :, None])[..., 0])
 
     @property
     def k(self) -> int:
