@@ -70,8 +70,10 @@ def _check_dataset(args, path: Path) -> int:
         ds = read_dataset(path, args.max_model_bytes)
     except DatasetError as e:
         raise UsageError(str(e)) from None
+    t_read = time.perf_counter() - t0
     res = check_dataset(ds, args.sigma_px, args.false_alarm, args.noise)
     res["summary"]["seconds"] = time.perf_counter() - t0
+    res["summary"]["read_seconds"] = t_read
     if args.write_filtered is not None:
         from numeric.measured.filtered import write_filtered
         try:

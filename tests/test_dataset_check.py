@@ -27,7 +27,7 @@ def test_check_of_a_sequence_json_has_every_track_with_its_fields(capsys):
     assert main(["check", str(VGG / "model-house"), "--json"]) == 0
     doc = _strict(capsys.readouterr().out)
     s = doc["summary"]
-    assert set(s) == {"sigma_px", "points", "lines", "seconds"} and s["sigma_px"] is None
+    assert set(s) == {"sigma_px", "points", "lines", "seconds", "read_seconds"} and s["sigma_px"] is None
     assert s["points"]["tracks"] == 672 and s["lines"]["tracks"] == 30
     assert 0.1 < s["points"]["sigma_px"] < 1 and s["points"]["sigma_source"] == "estimated from the tracks"
     assert len(doc["tracks"]) == 702

@@ -34,6 +34,7 @@ with contextlib.redirect_stdout(buf):
     rc = main(["check", sys.argv[1], "--json"])
 doc = json.loads(buf.getvalue())
 print(json.dumps({"rc": rc, "wall": time.perf_counter() - t0, "check_seconds": doc["summary"]["seconds"],
+                  "read_seconds": doc["summary"]["read_seconds"],
                   "tested": doc["summary"]["points"]["tested"],
                   "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
@@ -56,7 +57,8 @@ def compute() -> dict:
             r = json.loads(p.stdout.strip().splitlines()[-1])
             row = {"views": m, "tracks": r["tested"], "observations": int((ds.point_tracks >= 0).sum()),
                    "model_bytes": size, "write_seconds": written, "process_seconds": r["wall"],
-                   "read_and_check_seconds": r["check_seconds"], "max_rss_mb": r["max_rss_mb"]}
+                   "read_and_check_seconds": r["check_seconds"], "read_seconds": r["read_seconds"],
+                   "max_rss_mb": r["max_rss_mb"]}
             rows.append(row)
             print(f"{m} views, {row['tracks']} tracks: {r['wall']:.1f} s, {r['max_rss_mb']:.0f} MB", file=sys.stderr)
             del ds
@@ -67,16 +69,20 @@ def to_markdown(doc: dict) -> str:
     out = ["# mvrank check on COLMAP models: time and memory", "",
            f"`{doc['command']}`: `mvrank check MODEL --json` in a new process on COLMAP binary models written by "
            "pycolmap (per-image OPENCV cameras, each point seen by about 7 neighbouring views, 2 % planted "
-           "mismatches). *process*: the whole process, imports included; *read + check*: the command's own "
-           "`seconds` (reading the model through pycolmap, undistortion Jacobians, every track decided); tracks/s "
-           "from the latter; peak memory the process's maximum resident set. The track table is dense (4 bytes per "
-           "track and view), the rest proportional to the observations.", "",
-           "| images | tracks | observations | model MB | process s | read + check s | tracks/s | peak memory MB |",
-           "|---|---|---|---|---|---|---|---|"]
+           "mismatches). *process*: the whole process, imports and the JSON output included; *read*: the model "
+           "through pycolmap with the undistortion Jacobians; *check*: every track decided, suspects included "
+           "(the command's `seconds` less `read_seconds`), and tracks/s from it; peak memory the process's maximum "
+           "resident set. The track table is dense (4 bytes per track and view), the rest proportional to the "
+           "observations.", "",
+           f"Goals: the check at >= {doc['goal']['tracks_per_second']} tracks/s; 10^5 tracks in "
+           f"<= {doc['goal']['new_process_seconds_at_1e5']:g} s as a new process.", "",
+           "| images | tracks | observations | model MB | process s | read s | check s | check tracks/s | peak memory MB |",
+           "|---|---|---|---|---|---|---|---|---|"]
     for r in doc["rows"]:
+        check = r["read_and_check_seconds"] - r["read_seconds"]
         out.append(f"| {r['views']} | {r['tracks']} | {r['observations']} | {r['model_bytes'] / 1e6:.1f} | "
-                   f"{r['process_seconds']:.1f} | {r['read_and_check_seconds']:.2f} | "
-                   f"{r['tracks'] / r['read_and_check_seconds']:.0f} | {r['max_rss_mb']:.0f} |")
+                   f"{r['process_seconds']:.1f} | {r['read_seconds']:.2f} | {check:.2f} | "
+                   f"{r['tracks'] / check:.0f} | {r['max_rss_mb']:.0f} |")
     return "\n".join(out) + "\n"
 
 

@@ -29,6 +29,7 @@ COMMANDS = [
     ["check", "FILTERED"],
 ]
 TIMING = "checked in "
+SHOWN_DIGITS = 6        # the JSON excerpt's floats: a median of closed forms, equal to ~1e-12 on any machine
 
 
 def write_model() -> None:
@@ -66,8 +67,9 @@ def outputs() -> list[tuple[str, int, str]]:
                     doc = json.loads(text)
                     doc["tracks"] = doc["tracks"][:2]
                     doc["images"] = doc["images"][:2]
-                    doc["summary"]["seconds"] = "N"
-                    text = json.dumps(doc, indent=1) + "\n"
+                    doc["summary"]["seconds"] = doc["summary"]["read_seconds"] = "N"
+                    from mvrank.motion import _significant
+                    text = json.dumps(_significant(doc, SHOWN_DIGITS), indent=1) + "\n"
                 text = "\n".join(ln if not ln.startswith(TIMING) else TIMING + "N s" for ln in text.splitlines()) + "\n"
                 shown = " ".join("house-filtered" if a == "FILTERED" else a for a in cmd)
                 got.append((f"mvrank {shown}", rc, text))
@@ -87,9 +89,9 @@ blame, and how to take the result back into COLMAP.
 **The noise lives in the image as taken.** Each observation is mapped to its calibrated ray by the camera model,
 and its pixel noise is carried through the Jacobian of that map, so the statistic is the first-order version of
 maximum-likelihood triangulation in the distorted image. Against that gold standard (triangulation through the
-full camera model, chi-square at the same false-alarm rate) the flags agree at Cohen's kappa >= 0.97 on every
-model measured, up to 177 per-image distorted cameras (docs/realdata/colmap-agreement.md); one isotropic sigma in
-the undistorted image, the usual shortcut, falls to 0.83 on long tracks.
+full camera model, chi-square at the same false-alarm rate) the flags agree at Cohen's kappa >= {kappa_min:.3f} on
+every model measured, up to {views_max} per-image distorted cameras (docs/realdata/colmap-agreement.md); one
+isotropic sigma in the undistorted image, the usual shortcut, falls to {und_min:.3f}.
 
 **Output.** The summary per kind, the noise level sigma (estimated robustly from the tracks, or `--sigma-px`), a
 robust sigma per image, a warning when far more tracks are flagged than the nominal rate, and the flagged tracks
@@ -114,15 +116,30 @@ invertible domain are skipped and counted in the notes.
 
 The example below is `data/colmap/model-house-opencv/`: the VGG Model House sequence moved into per-image
 OPENCV cameras with its real residuals kept, written by pycolmap (`python tools/colmap_page.py`, which also
-regenerates this page; the timing lines are shown as `N`).
+regenerates this page; the timing lines are shown as `N`, the JSON excerpt's numbers to 6 digits and its
+first two tracks and images).
 """
 
 
+OUTRO = """The filtered model is checked again from scratch: sigma is estimated anew on the cleaner tracks (smaller),
+so tracks that were within the first threshold can be over the second. To filter once at one noise level, give
+the first run's sigma to both (`--sigma-px`).
+"""
+
+
+def agreement_numbers() -> dict:
+    """The numbers the page quotes, from docs/realdata/colmap-agreement.json."""
+    import json
+    rows = json.loads((ROOT / "docs" / "realdata" / "colmap-agreement.json").read_text())["rows"]
+    return {"kappa_min": min(r["kappa"] for r in rows), "views_max": max(r["views"] for r in rows),
+            "und_min": min(r["undistorted_kappa"] for r in rows)}
+
+
 def to_markdown(got) -> str:
-    out = [INTRO]
+    out = [INTRO.format(**agreement_numbers())]
     for cmd, rc, text in got:
         out += [f"```\n$ {cmd}        # exit status {rc}\n{text}```", ""]
-    return "\n".join(out)
+    return "\n".join(out) + OUTRO
 
 
 def main() -> int:

@@ -129,6 +129,7 @@ TOUR = {
     "check": (["check", "examples/mismatch.json"], 12),
     "check-pixels": (["check", "examples/pixels_view1_mismatch.json"], 14),
     "check-dataset": (["check", "data/vgg/model-house"], 18),
+    "check-colmap": (["check", "data/colmap/model-house-opencv"], 9),
     "ideals": (["ideals", "--family", "lines", "--views", "4", "--cameras", "collinear", "--max-degree", "1", "--format",
                 "md", "--out", "-"], 24),
     "ideals-collinear4": (["ideals", "--family", "lines", "--views", "5", "--cameras", "collinear:4", "--max-degree", "1",

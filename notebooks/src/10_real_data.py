@@ -274,3 +274,34 @@ assert rc.errors(ds, results["bundle-adjustment"], 0)["median_rotation_deg"] < 0
 # estimate one view: it shares 7 tracks with view 0) and bundle adjustment brings the rotations within 0.05 degrees
 # of the dataset's. The table for all three sequences, with where Algorithm 1 and its mixed variant fall short and
 # why, is `docs/reconstruct/reconstruct.md`.
+
+# %% [markdown]
+# ## The same check on a COLMAP model
+#
+# A COLMAP sparse model (`cameras`, `images`, `points3D` in `.bin` or `.txt`) is read through pycolmap, with
+# whatever camera model it has. `data/colmap/model-house-opencv` is the house above moved into per-image OPENCV
+# cameras (with radial and tangential distortion), its real residuals kept, written by pycolmap. The rank
+# conditions hold for the calibrated rays; a detector's noise lives in the distorted pixels. So each
+# observation is mapped to its ray by the camera model, and its noise carried through the Jacobian of that map:
+# the statistic measures residuals in the image as taken. Below, its flags against the gold standard in that
+# image (maximum-likelihood triangulation through the full camera model) and against the shortcut of one
+# isotropic sigma after undistortion.
+
+# %%
+from numeric.base.paths import COLMAP_EXAMPLE
+from numeric.measured.agreement import agreement
+model = read_dataset(COLMAP_EXAMPLE)
+print(model.summary())
+print("\n".join(model.notes))
+row = agreement(model)
+print(f"flags: the check {100 * row['flagged']:.1f} %, the gold standard {100 * row['gold_flagged']:.1f} %")
+print(f"Cohen's kappa {row['kappa']:.3f}, AUC {row['auc']:.4f}; one sigma after undistortion: kappa "
+      f"{row['undistorted_kappa']:.3f}, AUC {row['undistorted_auc']:.4f}")
+assert row["kappa"] >= 0.9
+
+# %% [markdown]
+# The two sets of flags agree (Cohen's kappa: 1 is full agreement, 0 what their flag rates alone would give). The
+# track ids are COLMAP's POINT3D_IDs and the images their names, so `mvrank check MODEL --write-filtered DIR`
+# can hand COLMAP back the model without what the check rejects. On models of up to 177 per-image cameras the
+# agreement stays at kappa >= 0.97 (docs/realdata/colmap-agreement.md); the page docs/colmap.md walks through
+# the command's output.

@@ -6,3 +6,4 @@ ROOT = Path(__file__).resolve().parents[2]   # numeric/base/paths.py
 DATA = ROOT / "data"
 DOCS = ROOT / "docs"
 VGG = DATA / "vgg"
+COLMAP_EXAMPLE = DATA / "colmap" / "model-house-opencv"   # tools/colmap_page.py

@@ -123,7 +123,7 @@ def threshold(dof, alpha: float) -> np.ndarray:
     return chi2_dist.ppf(1 - alpha, dof)
 
 
-SUSPECT_ALL_VIEWS = 8    # a point track in more views tries only its reference and the 7 views that fit worst
+SUSPECT_ALL_VIEWS = 12   # a point track in more views tries only its reference and the 11 views that fit worst
 
 
 def suspects(g: Group, idx: np.ndarray, sigma: float, alpha: float) -> tuple[np.ndarray, np.ndarray]:
