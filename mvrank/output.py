@@ -107,3 +107,9 @@ def guard_complete_run(out: Path, complete: bool, force: bool) -> None:
     if prev.get("complete"):
         raise OutputError(f"--out {out} holds a complete run ({prev.get('command')!r}); this partial run would replace "
                           "it: choose another --out, or pass --force")
+
+
+def write_table(folder: Path, stem: str, doc: dict, markdown: str) -> None:
+    """A committed table: ``folder/stem.json`` (strict JSON, indented) and ``folder/stem.md``, written atomically."""
+    write_atomically({Path(folder) / f"{stem}.json": strict_json(doc, indent=1) + "\n",
+                      Path(folder) / f"{stem}.md": markdown})

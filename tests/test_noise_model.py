@@ -1,5 +1,4 @@
 """The noise model per image and segment length (numeric/measured/noise_model.py, ``mvrank check --noise image``)."""
-import importlib.util
 import json
 from pathlib import Path
 
@@ -52,10 +51,8 @@ def test_the_image_model_recovers_per_image_noise_and_the_nominal_rate():
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("noise_models", ROOT / "tools" / "noise_models.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    from .tools import tool
+    return tool("noise_models")
 
 
 def test_the_uniform_rows_reproduce_the_committed_benchmark():

@@ -218,15 +218,13 @@ def test_incremental_poses_every_view_and_bundle_adjustment_reaches_the_models_o
     shares tracks with 4 views): incremental poses all 20; bundle adjustment starts from the least start cost and
     ends within 0.02 deg (median) of the optimum it reaches from the true poses (measured 0.004); view records carry
     image names; mixed is skipped (no lines); the output notes the undistortion."""
-    import importlib.util
+    from .tools import tool as load
     d = _colmap_model(tmp_path)
     assert main(["reconstruct", str(d), "--json", "--method", "bundle-adjustment"]) == 0
     ba = json.loads(capsys.readouterr().out)["methods"][0]
     assert len(ba["views"]) == 20 and [v["image"] for v in ba["views"]] == [f"img{v:04d}.jpg" for v in range(20)]
     assert ba["start"] == min(ba["start_costs"], key=ba["start_costs"].get)
-    spec = importlib.util.spec_from_file_location("reconstruct_colmap", ROOT / "tools" / "reconstruct_colmap.py")
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
+    tool = load("reconstruct_colmap")
     from numeric.measured.readers import read_dataset
     und = read_dataset(d).undistorted()
     opt = tool.optimum_from_truth(und, ba["sigma_px"])

@@ -16,10 +16,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from mvrank.output import strict_json, write_atomically  # noqa: E402
+from mvrank.output import write_table  # noqa: E402
 from numeric.measured import synthetic_colmap as sc  # noqa: E402
 from numeric.measured.colmap_model import write_colmap  # noqa: E402
 
+OUT = ROOT / "docs" / "realdata"
 COMMAND = "python tools/bench_colmap.py"
 GRID = [(10, 1_000), (10, 10_000), (50, 10_000), (177, 4_200), (177, 10_000), (177, 100_000), (500, 100_000),
         (20, 1_000_000)]
@@ -88,10 +89,8 @@ def to_markdown(doc: dict) -> str:
 
 def main() -> int:
     doc = compute()
-    out = ROOT / "docs" / "realdata"
-    write_atomically({out / "colmap-speed.json": strict_json(doc, indent=1) + "\n",
-                      out / "colmap-speed.md": to_markdown(doc)})
-    print(f"wrote {out / 'colmap-speed.md'} in {doc['seconds']:.0f} s", file=sys.stderr)
+    write_table(OUT, "colmap-speed", doc, to_markdown(doc))
+    print(f"wrote {OUT / 'colmap-speed.md'} in {doc['seconds']:.0f} s", file=sys.stderr)
     return 0
 
 

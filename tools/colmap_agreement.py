@@ -17,7 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from mvrank.output import strict_json, write_atomically  # noqa: E402
+from mvrank.output import write_table  # noqa: E402
 from numeric.measured import synthetic_colmap as sc  # noqa: E402
 from numeric.measured.agreement import agreement  # noqa: E402
 from numeric.measured.colmap_model import write_colmap  # noqa: E402
@@ -97,8 +97,7 @@ def to_markdown(doc: dict) -> str:
 
 def main() -> int:
     doc = compute()
-    write_atomically({OUT / "colmap-agreement.json": strict_json(doc, indent=1) + "\n",
-                      OUT / "colmap-agreement.md": to_markdown(doc)})
+    write_table(OUT, "colmap-agreement", doc, to_markdown(doc))
     print(f"wrote {OUT / 'colmap-agreement.md'} in {doc['seconds']:.0f} s", file=sys.stderr)
     return 0
 

@@ -21,7 +21,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from mvrank.output import strict_json, write_atomically  # noqa: E402
+from mvrank.output import write_table  # noqa: E402
 from numeric.measured import mismatch as mm  # noqa: E402
 from numeric.measured.noise_model import LENGTH_CLIP, segment_lengths, weighted  # noqa: E402
 from numeric.measured.readers import read_dataset  # noqa: E402
@@ -29,6 +29,7 @@ from numeric.measured.track_check import (check_dataset, decided, estimate_sigma
                                           threshold)
 from numeric.measured.track_scores import TrackViews  # noqa: E402
 
+OUT = ROOT / "docs" / "realdata"
 COMMAND = "python tools/noise_models.py"
 SEQUENCES = ("corridor", "merton-college-1", "model-house")     # the order (and seeds) of mvrank benchmark
 MODELS = ("uniform", "image")
@@ -131,9 +132,8 @@ def to_markdown(doc: dict) -> str:
 
 def main() -> int:
     doc = compute()
-    out = ROOT / "docs" / "realdata"
-    write_atomically({out / "noise-models.json": strict_json(doc, indent=1) + "\n", out / "noise-models.md": to_markdown(doc)})
-    print(f"wrote {out / 'noise-models.md'} in {doc['seconds']:.0f} s", file=sys.stderr)
+    write_table(OUT, "noise-models", doc, to_markdown(doc))
+    print(f"wrote {OUT / 'noise-models.md'} in {doc['seconds']:.0f} s", file=sys.stderr)
     return 0
 
 

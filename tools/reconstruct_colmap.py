@@ -21,7 +21,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from mvrank.output import strict_json, write_atomically  # noqa: E402
+from mvrank.output import write_table  # noqa: E402
 from numeric.measured import synthetic_colmap as sc  # noqa: E402
 from numeric.measured.colmap_model import write_colmap  # noqa: E402
 from numeric.measured.readers import read_dataset  # noqa: E402
@@ -29,6 +29,7 @@ from numeric.motion import reconstruct as rc  # noqa: E402
 from numeric.motion.errors import rotation_error_deg  # noqa: E402
 from numeric.motion.tracks_bundle import bundle_adjust  # noqa: E402
 
+OUT = ROOT / "docs" / "reconstruct"
 COMMAND = "python tools/reconstruct_colmap.py"
 GOAL = {"median_rotation_deg": 0.1, "seconds": 300}
 MODELS = [
@@ -118,9 +119,8 @@ def to_markdown(doc: dict) -> str:
 
 def main() -> int:
     doc = compute()
-    out = ROOT / "docs" / "reconstruct"
-    write_atomically({out / "colmap.json": strict_json(doc, indent=1) + "\n", out / "colmap.md": to_markdown(doc)})
-    print(f"wrote {out / 'colmap.md'} in {doc['seconds']:.0f} s", file=sys.stderr)
+    write_table(OUT, "colmap", doc, to_markdown(doc))
+    print(f"wrote {OUT / 'colmap.md'} in {doc['seconds']:.0f} s", file=sys.stderr)
     return 0
 
 

@@ -23,7 +23,6 @@ stays the global level, estimated as before).
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import chi2 as chi2_dist
 
 from numeric.measured.track_scores import TrackViews
 
