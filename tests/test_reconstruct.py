@@ -277,3 +277,21 @@ def test_algorithm1_is_left_out_of_all_on_many_views_but_runs_when_asked(tmp_pat
     by = {m["method"]: m for m in doc["methods"]}
     assert "left out of --method all" in by["points"]["skipped"] and "--method points runs it" in by["points"]["skipped"]
     assert by["bundle-adjustment"]["start"] == "incremental" and len(by["incremental"]["views"]) == ds.m
+
+
+def test_the_readme_table_of_median_rotation_errors_is_the_committed_tables():
+    """The README's five-column table (sequence by method) quotes docs/reconstruct/reconstruct.json to 3 decimals."""
+    import re
+    doc = json.loads((ROOT / "docs" / "reconstruct" / "reconstruct.json").read_text())
+    med = {(d["dataset"], m["method"]): m["errors"]["median_rotation_deg"] for d in doc["datasets"] for m in d["methods"]}
+    text = (ROOT / "README.md").read_text()
+    names = {"Model House": "model-house", "Corridor": "corridor", "Merton College I": "merton-college-1"}
+    rows = 0
+    for line in text.splitlines():
+        m = re.match(r"\| (Model House|Corridor|Merton College I) \(\d+ views\) \|(.*)\|$", line)
+        if not m:
+            continue
+        cells = [re.match(r"\s*([0-9.]+)", c).group(1) for c in m.group(2).split("|")]
+        assert cells == [f"{med[names[m.group(1)], k]:.3f}" for k in rc.METHODS], (m.group(1), cells)
+        rows += 1
+    assert rows == 3
