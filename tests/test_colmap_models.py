@@ -385,3 +385,14 @@ def test_long_tracks_find_the_planted_view_among_their_candidates(tmp_path):
     flagged = _flags(check_dataset(ds, sigma_px=0.3))
     for row, view in planted.items():
         assert flagged[row]["suspect_view"] == view and flagged[row]["consistent_without_suspect"]
+
+
+def test_a_model_without_rigs_and_frames_reads_as_before_colmap_3_12(tmp_path):
+    """COLMAP before 3.12 wrote no rigs/frames files: the same model without them reads to the same dataset."""
+    d, _ = _model(tmp_path, "SIMPLE_RADIAL", False, m=4, n=60, sigma_px=0.5, mismatches=0, seed=12)
+    a = read_dataset(d)
+    for f in ("rigs.txt", "frames.txt"):
+        (d / f).unlink()
+    b = read_dataset(d)
+    assert np.array_equal(a.point_tracks, b.point_tracks) and np.array_equal(a.point_ids, b.point_ids)
+    assert all(np.array_equal(x.R, y.R) and np.array_equal(x.t, y.t) for x, y in zip(a.cameras, b.cameras))
