@@ -302,6 +302,12 @@ assert row["kappa"] >= 0.9
 # %% [markdown]
 # The two sets of flags agree (Cohen's kappa: 1 is full agreement, 0 what their flag rates alone would give). The
 # track ids are COLMAP's POINT3D_IDs and the images their names, so `mvrank check MODEL --write-filtered DIR`
-# can hand COLMAP back the model without what the check rejects. On models of up to 177 per-image cameras the
-# agreement stays at kappa >= 0.97 (docs/realdata/colmap-agreement.md); the page docs/colmap.md walks through
-# the command's output.
+# can hand COLMAP back the model without what the check rejects. The committed table measures the same on larger
+# models, with per-image cameras and stronger distortion; the page docs/colmap.md walks through the command's
+# output.
+
+# %%
+table = json.loads((DOCS / "realdata" / "colmap-agreement.json").read_text())["rows"]
+for r in table:
+    print(f"{r['label']:40s} {r['views']:4d} images  kappa {r['kappa']:.3f}  (one sigma after undistortion: "
+          f"{r['undistorted_kappa']:.3f})")
