@@ -396,3 +396,11 @@ def test_a_model_without_rigs_and_frames_reads_as_before_colmap_3_12(tmp_path):
     b = read_dataset(d)
     assert np.array_equal(a.point_tracks, b.point_tracks) and np.array_equal(a.point_ids, b.point_ids)
     assert all(np.array_equal(x.R, y.R) and np.array_equal(x.t, y.t) for x, y in zip(a.cameras, b.cameras))
+
+
+def test_a_sparse_folder_of_models_names_the_models_to_give(tmp_path, capsys):
+    """COLMAP writes sparse/0, sparse/1, ...: given sparse/ itself, the one-line error names the models."""
+    write_colmap(read_dataset(VGG / "merton-college-1"), tmp_path / "sparse" / "0", binary=True)
+    assert main(["check", str(tmp_path / "sparse")]) == 2
+    err = capsys.readouterr().err
+    assert "a folder of COLMAP models (0); give one of them" in err and str(tmp_path / "sparse" / "0") in err

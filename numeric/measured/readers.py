@@ -195,4 +195,8 @@ def read_dataset(path, max_model_bytes: int | None = None) -> Dataset:
         return read_colmap(p, max_model_bytes)
     if any(p.glob("*.P")):
         return read_vgg(p)
+    models = sorted(q.name for q in p.iterdir() if q.is_dir() and looks_like_colmap(q))
+    if models:
+        raise DatasetError(f"{p}: a folder of COLMAP models ({', '.join(models[:5])}); give one of them, e.g. "
+                           f"{p / models[0]}")
     raise DatasetError(f"{p}: neither a VGG-layout dataset (*.P files) nor a COLMAP model (cameras.bin or cameras.txt)")
