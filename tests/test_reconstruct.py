@@ -295,3 +295,14 @@ def test_the_readme_table_of_median_rotation_errors_is_the_committed_tables():
         assert cells == [f"{med[names[m.group(1)], k]:.3f}" for k in rc.METHODS], (m.group(1), cells)
         rows += 1
     assert rows == 3
+
+
+def test_algorithm1_reports_its_cost_against_its_own_start():
+    """Algorithm 1's record carries the Huber cost of its start (the eight-point pair and resections) and of its
+    result, and says so when it ended above its start: on Merton College I it ends below (measured 0.0140 against
+    0.0281), on the corridor above (0.255 against 0.234), where it is reported and not replaced (see run_method)."""
+    from numeric.measured.readers import read_dataset
+    for name, above in (("merton-college-1", False), ("corridor", True)):
+        m = rc.reconstruct(read_dataset(ROOT / "data" / "vgg" / name), ("points",))["methods"][0]
+        c = m["start_costs"]
+        assert (c["result"] > c["start"]) == above and ("ended above its start's cost" in m.get("note", "")) == above

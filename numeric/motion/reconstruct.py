@@ -108,7 +108,19 @@ def run_method(ds: Dataset, method: str, reference: int, obs: rf.Observations | 
         raise MethodSkipped("the dataset has no line tracks (mixed would repeat points)")
     if lines not in runs:
         runs[lines] = rf.factorize(ds, reference, use_lines=lines, obs=obs)
-    return _factorization_record(runs[lines])
+    f = runs[lines]
+    out = _factorization_record(f)
+    start = getattr(f, "start", None)
+    if start is not None:
+        # Algorithm 1 against its own start (the eight-point pair and the resections), reported, not replaced: on
+        # the corridor its result costs more than its start (0.255 against 0.234) yet is 5 times nearer the
+        # sequence's rotations (0.048 against 0.240 deg median, measured), so the cost alone does not say which
+        sigma = _sigma(ds, runs)
+        c_start, c_end = start_cost(obs, *start, sigma), start_cost(obs, f.R, f.T, sigma)
+        out["start_costs"] = {"start": c_start, "result": c_end}
+        if c_end > c_start:
+            out["note"] = f"ended above its start's cost ({c_end:.3g} > {c_start:.3g})"
+    return out
 
 
 class MethodSkipped(Exception):

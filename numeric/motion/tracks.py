@@ -466,6 +466,7 @@ def factorize(ds: Dataset | None, reference: int = 0, use_lines: bool = True, ep
                                       f"condition needs {MIN_RESECTION} features")
         if options.incremental:
             st.triangulate(a)
+    start_R, start_T = st.R.copy(), st.T.copy()          # the start: every view posed, before the alternation
     iterations, rounds, best = 0, [], None
     for rnd in range(TRIM_ROUNDS + 1):
         its, change, converged = _alternate(st, a, eps, max_iter)
@@ -496,9 +497,13 @@ def factorize(ds: Dataset | None, reference: int = 0, use_lines: bool = True, ep
     Rr, Tr = st.R[reference], st.T[reference]
     Rs = np.einsum("vij,kj->vik", st.R, Rr)
     Ts = st.T - np.einsum("vij,j->vi", Rs, Tr)
-    return Factorization(reference, (a, b), Rs, Ts, st.X @ Rr.T + Tr, st.L0 @ Rr.T + Tr, st.Ld @ Rr.T, iterations,
-                         change, converged, np.flatnonzero(st.bad_p).tolist(), np.flatnonzero(st.bad_l).tolist(),
-                         len(inc), sigma, time.perf_counter() - t0, rounds)
+    R0r, T0r = start_R[reference], start_T[reference]
+    R0s = np.einsum("vij,kj->vik", start_R, R0r)
+    f = Factorization(reference, (a, b), Rs, Ts, st.X @ Rr.T + Tr, st.L0 @ Rr.T + Tr, st.Ld @ Rr.T, iterations,
+                      change, converged, np.flatnonzero(st.bad_p).tolist(), np.flatnonzero(st.bad_l).tolist(),
+                      len(inc), sigma, time.perf_counter() - t0, rounds)
+    f.start = (R0s, start_T - np.einsum("vij,j->vi", R0s, T0r))
+    return f
 
 
 def lines_for_motion(obs: Observations, R: np.ndarray, T: np.ndarray, reference: int) -> tuple:
