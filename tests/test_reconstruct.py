@@ -297,6 +297,7 @@ def test_the_readme_table_of_median_rotation_errors_is_the_committed_tables():
     assert rows == 3
 
 
+@pytest.mark.slow      # Algorithm 1 on the corridor, ~15 CPU s: the quick run's budget is 500 CPU s (460 used)
 def test_algorithm1_reports_its_cost_against_its_own_start():
     """Algorithm 1's record carries the Huber cost of its start (the eight-point pair and resections) and of its
     result, and says so when it ended above its start: on Merton College I it ends below (measured 0.0140 against
