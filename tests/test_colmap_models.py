@@ -404,3 +404,12 @@ def test_a_sparse_folder_of_models_names_the_models_to_give(tmp_path, capsys):
     assert main(["check", str(tmp_path / "sparse")]) == 2
     err = capsys.readouterr().err
     assert "a folder of COLMAP models (0); give one of them" in err and str(tmp_path / "sparse" / "0") in err
+
+
+def test_the_checks_chi_square_quantile_is_scipys():
+    """track_check's chi-square quantile (without importing scipy.stats) equals scipy.stats.chi2.ppf bit for bit."""
+    from scipy.stats import chi2
+    from numeric.measured.track_check import chi2_dist
+    d = np.arange(1, 500)
+    for p in (0.5, 0.9, 0.99, 0.999, 1 - 1e-6):
+        assert np.array_equal(chi2_dist.ppf(p, d), chi2.ppf(p, d))

@@ -19,5 +19,10 @@ def finite(obj):
 
 
 def strict_json(obj, **kw) -> str:
-    """``json.dumps`` with non-finite floats as ``null`` and ``allow_nan=False`` (so nothing else slips through)."""
-    return json.dumps(finite(obj), allow_nan=False, **kw)
+    """``json.dumps`` with non-finite floats as ``null`` and ``allow_nan=False`` (so nothing else slips through).
+    Most documents have none: they are written as they are, and only one that ``allow_nan=False`` refuses is copied
+    through :func:`finite` (the same bytes either way; the copy cost 1 s of a 10^5-track check's output)."""
+    try:
+        return json.dumps(obj, allow_nan=False, **kw)
+    except ValueError:
+        return json.dumps(finite(obj), allow_nan=False, **kw)

@@ -30,7 +30,19 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import chi2 as chi2_dist
+from scipy.special import gammaincinv
+
+
+class _Chi2:
+    """``scipy.stats.chi2.ppf`` without importing ``scipy.stats`` (0.7 s of a new process): the function scipy's
+    ``chi2._ppf`` evaluates, ``2 gammaincinv(D / 2, p)`` (tests/test_colmap_models.py holds the two equal)."""
+
+    @staticmethod
+    def ppf(p, df):
+        return 2 * gammaincinv(np.asarray(df) / 2, p)
+
+
+chi2_dist = _Chi2()
 
 from numeric.measured.dataset import Dataset
 from numeric.measured.track_scores import TrackViews, point_view_residuals, rank_lines, rank_points
