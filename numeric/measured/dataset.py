@@ -97,9 +97,6 @@ class Dataset:
     ray_jacobians: list[np.ndarray] | None = None   # per view (n_i, 2, 2): d x / d u
     origin: dict | None = None                # where it was read from, to write a filtered copy back
 
-    def point_id(self, row: int) -> int:
-        return int(self.point_ids[row]) if self.point_ids is not None else int(row)
-
     def image_name(self, view: int) -> str:
         return self.cameras[view].name or f"view {view}"
 

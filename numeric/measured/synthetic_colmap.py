@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from numeric.measured.camera_models import HALF, project, pycolmap_camera
+from numeric.measured.camera_models import HALF, calibration_matrix, project, pycolmap_camera
 from numeric.measured.dataset import Dataset, ViewCamera
 from numeric.measured.synthetic_dataset import arc_cameras
 
@@ -46,10 +46,7 @@ def _camera_params(model: str, f: float, scale_f: float = 1.0, scale_k: float = 
 
 
 def _view(model: str, params: tuple, R, t, name: str) -> ViewCamera:
-    cam = pycolmap_camera(model, *SIZE, params)
-    K = np.array(cam.calibration_matrix(), dtype=float)
-    K[:2, 2] -= HALF
-    return ViewCamera(K, np.asarray(R, float), np.asarray(t, float), name, model, tuple(params), SIZE)
+    return ViewCamera(calibration_matrix(pycolmap_camera(model, *SIZE, params)), np.asarray(R, float), np.asarray(t, float), name, model, tuple(params), SIZE)
 
 
 def scene(model: str = "OPENCV", m: int = 8, n: int = 400, sigma_px: float = 1.0, mismatches: int = 0,
@@ -118,9 +115,7 @@ def distorted_sequence(ds: Dataset, model: str, scale_k: float = 1.0) -> Dataset
         ideal = (np.column_stack([x, np.ones(len(x))]) @ K.T)[:, :2]
         corners.append(project(cam, x) + (u - ideal))
         tracks[rows, v] = np.arange(len(rows))
-        Kd = np.array(cam.calibration_matrix(), dtype=float)
-        Kd[:2, 2] -= HALF
-        cams.append(ViewCamera(Kd, c.R, c.t, c.name, model, params, (int(cam.width), int(cam.height))))
+        cams.append(ViewCamera(calibration_matrix(cam), c.R, c.t, c.name, model, params, (int(cam.width), int(cam.height))))
     return Dataset(f"{ds.name}-{model.lower()}", ds.source, "synthetic", cams, corners,
                    [np.zeros((0, 4)) for _ in cams], tracks, np.zeros((0, ds.m), dtype=np.int32), ds.points3d, None,
                    [f"{ds.name}'s corners moved into a {model} camera, their residuals kept"],

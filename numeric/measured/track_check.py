@@ -32,6 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import gammaincinv
 
+from numeric.measured.dataset import Dataset
+from numeric.measured.track_scores import TrackViews, point_view_residuals, rank_lines, rank_points
+
 
 class _Chi2:
     """``scipy.stats.chi2.ppf`` without importing ``scipy.stats`` (0.7 s of a new process): the function scipy's
@@ -43,9 +46,6 @@ class _Chi2:
 
 
 chi2_dist = _Chi2()
-
-from numeric.measured.dataset import Dataset
-from numeric.measured.track_scores import TrackViews, point_view_residuals, rank_lines, rank_points
 
 MIN_VIEWS = {"point": 2, "line": 3}
 DEFAULT_FALSE_ALARM = 0.01
@@ -96,11 +96,7 @@ def groups(ds: Dataset, kind: str, rows=None) -> list[Group]:
 def statistic(kind: str, meas: np.ndarray, V: TrackViews, refine_above=None) -> tuple[np.ndarray, int]:
     """The default rank statistic (chi^2 in px^2, degrees of freedom) of tracks with the same number of views.
 
-    ``noise="image"`` (``--noise image``) replaces the one ``sigma`` per kind by ``sigma w`` per observation, ``w`` a
-fitted relative level per image and, for segments, ``sqrt(L_ref / L)`` of its length (:mod:`numeric.measured.noise_model`);
-scores are then in pixels at the level ``sigma``.
-
-For lines the one-step linearisation depends on which view carries ``L`` and mostly overestimates in the upper
+    For lines the one-step linearisation depends on which view carries ``L`` and mostly overestimates in the upper
     tail; the statistic is the smallest over the choice of reference view for the tracks whose value at reference
     0 exceeds ``refine_above`` (px^2; ``None``: every track), all those references in one batch."""
     if kind == "point":
@@ -199,9 +195,8 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
         if kind == "point":
             for g, (c, d) in zip(gs, stats):
                 z = c / chi2_dist.ppf(0.5, d)
-                for j in range(g.k):
-                    np.add.at(per_image["observations"], g.views[:, j], 1)
-                    norm_at_views(norm_at, g.views[:, j], z)
+                np.add.at(per_image["observations"], g.views.ravel(), 1)
+                norm_at_views(norm_at, g.views.ravel(), np.repeat(z, g.k))
         if sigma:
             stats = [decided(kind, g.meas, g.V, sigma, alpha) for g in gs]
         flagged_n = 0
@@ -216,8 +211,7 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
             sv[bad], fx[bad] = sus, fixed
             flagged_n += int(bad.sum())
             if kind == "point":
-                for j in range(g.k):
-                    np.add.at(per_image["flagged"], g.views[bad, j], 1)
+                np.add.at(per_image["flagged"], g.views[bad].ravel(), 1)
                 np.add.at(per_image["suspect"], sv[sv >= 0], 1)
             scale = sigma ** 2 if sigma else 1.0
             fin = np.isfinite(c)
