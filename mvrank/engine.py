@@ -15,6 +15,10 @@ on which worker finished first, nor on the engine (tests/test_cluster.py compare
   held: the scheduler runs them again elsewhere (Dask's own resilience; tested by killing a worker). Each task pins
   BLAS to one thread in its worker, as ``mvrank`` does in its own processes.
 
+:func:`run_graph` runs a task graph the same way: each node after the nodes it depends on, their results passed
+to it; a node's result is kept only until every node that needs it has run (on Dask, the scheduler recomputes a
+result lost with its worker from the nodes it came from).
+
 Results come back through Dask's serialisation (pickle), which preserves every float bit, so a cluster's result is
 the pool's result when the workers run the same code on the same kind of CPU and BLAS.
 """
@@ -70,6 +74,102 @@ def run_tasks(func, items, jobs: int, scheduler: str | None = None):
         yield from _pool(func, items, jobs)
     else:
         yield from _dask(func, list(items), jobs, scheduler)
+
+
+def run_graph(func, deps: dict, jobs: int, scheduler: str | None = None):
+    """``(key, output)`` for every node of the graph ``deps`` (``{key: [keys it depends on]}``, every node listed
+    after those), as each finishes; ``func(key, {dep: state})`` returns ``(output, state)``, the state going to the
+    nodes that depend on it. Ready nodes start in the order of ``deps``."""
+    unknown = [d for ds in deps.values() for d in ds if d not in deps]
+    if unknown:
+        raise ValueError(f"run_graph: a node depends on {unknown[0]!r}, which is not in the graph")
+    if scheduler is None:
+        yield from _pool_graph(func, deps, jobs)
+    else:
+        yield from _dask_graph(func, deps, jobs, scheduler)
+
+
+def _pool_graph(func, deps: dict, jobs: int):
+    """The graph on a fork pool of ``jobs`` processes (in this process for one), at most ``jobs`` nodes at a time,
+    the states held here until their last user has started."""
+    users = {k: 0 for k in deps}
+    for ds in deps.values():
+        for d in ds:
+            users[d] += 1
+    waiting = {k: len(set(ds)) for k, ds in deps.items()}
+    order = {k: i for i, k in enumerate(deps)}
+    ready = sorted((k for k, n in waiting.items() if n == 0), key=order.get)
+    states: dict = {}
+
+    def inputs(k):
+        lower = {d: states[d] for d in deps[k]}
+        for d in set(deps[k]):
+            users[d] -= 1
+            if users[d] == 0:
+                del states[d]
+        return lower
+
+    def finished(k, state):
+        if users[k]:
+            states[k] = state
+        for u in dependents[k]:
+            waiting[u] -= 1
+            if waiting[u] == 0:
+                ready.append(u)
+        ready.sort(key=order.get)
+
+    dependents = {k: [] for k in deps}
+    for k, ds in deps.items():
+        for d in dict.fromkeys(ds):
+            dependents[d].append(k)
+    if jobs == 1:
+        while ready:
+            k = ready.pop(0)
+            out, state = func(k, inputs(k))
+            finished(k, state)
+            yield k, out
+        return
+    import multiprocessing as mp
+    import queue
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        pool = mp.get_context("fork").Pool(jobs, initializer=_ignore_sigint)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+    done: queue.Queue = queue.Queue()
+    try:
+        running = 0
+        for _ in range(len(deps)):
+            while ready and running < jobs:
+                k = ready.pop(0)
+                pool.apply_async(_GraphNode(func), (k, inputs(k)), callback=done.put,
+                                 error_callback=lambda e: done.put(_Failed(e)))
+                running += 1
+            got = done.get()
+            if isinstance(got, _Failed):
+                raise got.error
+            k, out, state = got
+            running -= 1
+            finished(k, state)
+            yield k, out
+    except BaseException:
+        pool.terminate()
+        raise
+    pool.close()
+    pool.join()
+
+
+class _GraphNode:
+    def __init__(self, func):
+        self.func = func
+
+    def __call__(self, key, lower):
+        return (key, *self.func(key, lower))
+
+
+class _Failed:
+    def __init__(self, error):
+        self.error = error
 
 
 def _ignore_sigint() -> None:
@@ -169,6 +269,38 @@ def _quiet_resource_tracker() -> None:
 
 
 _RUNS = itertools.count()
+
+
+def _graph_node(func, key, dep_keys, *results):
+    """A graph node in a Dask worker: its predecessors' ``(output, state)`` (resolved by Dask from their futures)
+    passed on as their states by key."""
+    return _one_blas_thread(lambda item: func(*item), (key, {k: r[1] for k, r in zip(dep_keys, results)}))
+
+
+def _dask_graph(func, deps: dict, jobs: int, scheduler: str):
+    """The graph on Dask: a future per node's ``(output, state)`` and one per output; the client keeps only the
+    outputs', so a state is released once the nodes that need it have run."""
+    import operator
+
+    from distributed import as_completed
+    client, cluster = _client(scheduler, jobs)
+    run = f"mvrank-graph-{next(_RUNS)}-{id(deps):x}"
+    try:
+        nodes, outputs = {}, {}
+        for i, (k, ds) in enumerate(deps.items()):
+            ds = list(dict.fromkeys(ds))
+            nodes[k] = client.submit(_graph_node, func, k, ds, *[nodes[d] for d in ds], key=f"{run}-node-{i}",
+                                     pure=False, priority=-i)
+            outputs[client.submit(operator.itemgetter(0), nodes[k], key=f"{run}-out-{i}", pure=False,
+                                  priority=-i)] = k
+        nodes.clear()
+        for fut in as_completed(outputs):
+            yield outputs[fut], fut.result()
+            fut.release()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def _dask(func, items: list, jobs: int, scheduler: str):

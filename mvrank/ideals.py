@@ -55,16 +55,19 @@ def to_json(config: dict, rows: list[dict]) -> str:
     return json.dumps({"config": config, "rows": rows}, indent=1, sort_keys=False) + "\n"
 
 
-def timings_json(command: str, todo, results, wall: float, jobs: int) -> str:
+def timings_json(command: str, todo, results, wall: float, jobs: int, granularity: str = "task") -> str:
     """Per task: wall seconds and peak resident memory of its process while it ran, and the same per piece
-    (``--timings``; not reproducible, so kept out of the catalogue's own files)."""
+    (``--timings``; not reproducible, so kept out of the catalogue's own files). With ``granularity`` ``piece`` a
+    task's seconds are the sum of its pieces' (each a node of the task graph, which also records the bytes of
+    its inputs and of its state) and its peak the largest of theirs."""
     import os
     import platform
     tasks = [{"family": t.label, "cameras": t.cameras, "views": t.views, "max_degree": t.max_degree,
               "max_monomials": t.max_monomials, "max_dense": t.max_dense, "rows": len(results[t]["rows"]),
               "largest piece": max((r["monomials"] for r in results[t]["rows"]), default=0),
               **results[t]["timing"], "pieces": results[t].get("piece_timings", [])} for t in todo]
-    return json.dumps({"command": command, "jobs": jobs, "wall_seconds": round(wall, 1), "cpus": os.cpu_count(),
+    return json.dumps({"command": command, "granularity": granularity, "jobs": jobs, "wall_seconds": round(wall, 1),
+                       "cpus": os.cpu_count(),
                        "python": platform.python_version(), "tasks": tasks}, indent=1) + "\n"
 
 
@@ -181,13 +184,16 @@ def run(args, parse_views, run_pool, bar, progress, UsageError) -> int:
     if not todo:
         raise UsageError("nothing to compute: " + "; ".join(s["reason"] for s in skipped))
     t0 = time.perf_counter()
-    results = {}
-    bar(0, len(todo), "families x cameras", t0)
-    for done, (task, res) in enumerate(run_pool(ct.run_task, todo, args.jobs), start=1):
-        results[task] = res
-        bar(done, len(todo), "families x cameras", t0)
-        if not sys.stderr.isatty():
-            progress(f"[{done}/{len(todo)}] {task.label}, m = {task.views}, {task.cameras}: {len(res['rows'])} rows")
+    if getattr(args, "granularity", "task") == "piece":
+        results = _by_pieces(todo, args, bar, progress, t0)
+    else:
+        results = {}
+        bar(0, len(todo), "families x cameras", t0)
+        for done, (task, res) in enumerate(run_pool(ct.run_task, todo, args.jobs), start=1):
+            results[task] = res
+            bar(done, len(todo), "families x cameras", t0)
+            if not sys.stderr.isatty():
+                progress(f"[{done}/{len(todo)}] {_task_line(task, res)}")
     rows = [r for t in todo for r in results[t]["rows"]]
     skipped += [{"family": t.label, "cameras": t.cameras, "views": t.views, **s} for t in todo for s in results[t]["skipped"]]
     command = "mvrank ideals" + "".join(f" --family {f}" for f in (args.family or [])) + \
@@ -205,7 +211,8 @@ def run(args, parse_views, run_pool, bar, progress, UsageError) -> int:
     texts = {"md": to_markdown(config, rows), "json": to_json(config, rows), "csv": to_csv(rows)}
     wall = time.perf_counter() - t0
     if args.timings:
-        texts["timings"] = timings_json(command, todo, results, wall, args.jobs)
+        texts["timings"] = timings_json(command, todo, results, wall, args.jobs,
+                                        getattr(args, "granularity", "task"))
     uncertified = sum(1 for r in rows if r["certified"] is False)
     if out is None:
         sys.stdout.write(texts[formats[0]])
@@ -229,6 +236,36 @@ def run(args, parse_views, run_pool, bar, progress, UsageError) -> int:
     progress(f"{len(rows)} rows ({len(rows) - uncertified} certified over QQ) from {len(todo)} tasks in "
              f"{time.perf_counter() - t0:.1f} s on {describe(args.jobs, getattr(args, 'scheduler', None))}")
     return 0
+
+
+def _task_line(task, res) -> str:
+    return f"{task.label}, m = {task.views}, {task.cameras}: {len(res['rows'])} rows"
+
+
+def _by_pieces(todo, args, bar, progress, t0) -> dict:
+    """``--granularity piece``: every task's pieces as one task graph (:mod:`numeric.ideals.piece_graph`) on the
+    engine ``--scheduler`` names; a task's result is assembled when its last piece is in."""
+    from numeric.ideals import piece_graph as pg
+
+    from .engine import run_graph
+    deps = pg.graph(todo)
+    left = {t: 0 for t in todo}
+    for task, _ in deps:
+        left[task] += 1
+    outputs = {t: {} for t in todo}
+    results = {t: pg.result(t, {}) for t, n in left.items() if n == 0}
+    finished = len(results)
+    bar(0, len(deps), "pieces", t0)
+    for done, ((task, d), out) in enumerate(run_graph(pg.compute, deps, args.jobs, args.scheduler), start=1):
+        outputs[task][d] = out
+        left[task] -= 1
+        bar(done, len(deps), "pieces", t0)
+        if left[task] == 0:
+            results[task] = pg.result(task, outputs.pop(task))
+            finished += 1
+            if not sys.stderr.isatty():
+                progress(f"[{finished}/{len(todo)}] {_task_line(task, results[task])} ({done}/{len(deps)} pieces)")
+    return results
 
 
 def _arrangements(given, UsageError) -> tuple:
@@ -260,9 +297,9 @@ def _choices(given, allowed, flag, UsageError):
 def add_parser(sub, jobs, help_text, func, int_in):
     """The ``ideals`` subcommand; ``int_in`` is the command's validator of integer options (no import of the CLI)."""
     from numeric.ideals.arrangements import SPEC_HELP
-    from numeric.ideals.catalogue import DEFAULT_SEED, MAX_MONOMIALS
+    from numeric.ideals.catalogue import DEFAULT_SEED, MAX_MONOMIALS, MONOMIAL_LIMIT
     from theory.families import FAMILIES
-    _degree, _cap = int_in("--max-degree", 1, 4), int_in("--max-monomials", 10, 20000)
+    _degree, _cap = int_in("--max-degree", 1, 4), int_in("--max-monomials", 10, MONOMIAL_LIMIT)
     i = sub.add_parser("ideals", help=help_text, description=help_text)
     i.add_argument("--family", action="append", help="a family (repeatable or comma-separated): "
                    f"{', '.join(FAMILIES)} (default: all)")
@@ -271,7 +308,7 @@ def add_parser(sub, jobs, help_text, func, int_in):
                    "comma-separated; default: the presets)")
     i.add_argument("--max-degree", type=_degree, help="largest degree per view D (default: 2 for m <= 4, 1 for m >= 5)")
     i.add_argument("--max-monomials", type=_cap, default=MAX_MONOMIALS, help="skip (and list) pieces with more "
-                   f"monomials than this, 10..20000 (default: {MAX_MONOMIALS})")
+                   f"monomials than this, 10..{MONOMIAL_LIMIT} (default: {MAX_MONOMIALS})")
     i.add_argument("--max-dense", type=int_in("--max-dense", 10, 20000), help="a generated span that falls short of "
                    "I(V)_d is eliminated in full only on up to this many monomials; above, and in every degree above "
                    "it, its column is left empty (default: no limit). Applies to the pieces that are eliminated "
@@ -282,6 +319,10 @@ def add_parser(sub, jobs, help_text, func, int_in):
     i.add_argument("--jobs", type=jobs, default=2, help="worker processes (default: 2)")
     from .engine import add_scheduler_option
     add_scheduler_option(i, "catalogue's tasks")
+    i.add_argument("--granularity", choices=["task", "piece"], default="task",
+                   help="what one worker computes at a time: a task (family, cameras, m: its pieces in order, in one "
+                        "process) or a piece (one multidegree, after the pieces one degree below it, so that one "
+                        "large task spreads over the workers); the files are the same (default: task)")
     i.add_argument("--seed", type=int_in("--seed", 0, 2 ** 31 - 1), default=DEFAULT_SEED,
                    help=f"seed of cameras and samples (default: {DEFAULT_SEED})")
     i.add_argument("--certificates", metavar="DIR", help="also write each certified row's exact basis, images and "

@@ -34,6 +34,11 @@ def test_a_local_cluster_writes_the_same_files_as_the_worker_pool(argv, tmp_path
     assert _files(pool) == _files(dask) and len(_files(pool)) >= 4
     if argv is SIMULATE:
         assert "on a local Dask cluster of 2 worker process(es)" in b.stderr
+    else:                                   # the catalogue's pieces as a task graph on the cluster: the same files
+        pieces = tmp_path / "pieces"
+        c = _mvrank(*argv, "--jobs", "2", "--out", str(pieces), "--scheduler", "local", "--granularity", "piece")
+        assert c.returncode == 0, c.stderr[-2000:]
+        assert _files(pieces) == _files(pool)
 
 
 def test_an_unreachable_scheduler_is_one_line_and_status_2(tmp_path, monkeypatch):
@@ -92,6 +97,54 @@ def test_a_lost_worker_costs_only_its_tasks(tmp_path):
     todo, _ = ct.tasks(("points", "lines"), (3,), ("generic", "collinear"), 2, ct.DEFAULT_SEED)
     expected = {repr(t): json.loads(json.dumps(r["rows"])) for t, r in run_tasks(ct.rows_of_task, todo, 1)}
     assert doc["killed"] and doc["rows"] == expected
+
+
+LOST_PIECES = """
+import json, os, signal, sys
+from distributed import LocalCluster
+from mvrank.engine import run_graph
+from numeric.ideals import catalogue as ct, piece_graph as pg
+
+def counted(key, lower):
+    with open(sys.argv[1], "a") as f:       # one short line per run of a node (appends are atomic)
+        f.write(repr(key[1]) + "\\n")
+    return pg.compute(key, lower)
+
+if __name__ == "__main__":
+    todo, _ = ct.tasks(("points", "lines"), (3,), ("generic", "collinear"), 2, ct.DEFAULT_SEED)
+    deps = pg.graph(todo)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        pids = [w.process.pid for w in cluster.workers.values()]    # no second client in this process
+        got, killed = {repr(t): {} for t in todo}, []
+        for n, ((task, d), out) in enumerate(run_graph(counted, deps, 2, cluster.scheduler_address)):
+            got[repr(task)][d] = out
+            if n == len(deps) // 2:             # mid-run: both workers hold states the rest still needs
+                os.kill(max(pids), signal.SIGKILL)
+                killed.append(max(pids))
+    rows = {repr(t): pg.result(t, got[repr(t)])["rows"] for t in todo}
+    print(json.dumps({"killed": killed, "nodes": len(deps), "rows": rows}))
+"""
+
+
+@pytest.mark.slow
+def test_a_lost_worker_costs_only_its_pieces(tmp_path):
+    """The catalogue's pieces as a task graph on two workers, one killed (SIGKILL) when half the nodes are done:
+    the run completes with the rows of one walk per task; the nodes run again are those the lost worker held (and
+    what they came from), not the whole graph."""
+    import json
+
+    from numeric.ideals import catalogue as ct
+    script, runs = tmp_path / "lost_pieces.py", tmp_path / "runs.txt"
+    script.write_text(LOST_PIECES)
+    res = subprocess.run([sys.executable, str(script), str(runs)], cwd=ROOT, capture_output=True, text=True,
+                         timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    doc = json.loads(res.stdout.strip().splitlines()[-1])
+    todo, _ = ct.tasks(("points", "lines"), (3,), ("generic", "collinear"), 2, ct.DEFAULT_SEED)
+    expected = {repr(t): json.loads(json.dumps(ct.rows_of_task(t)["rows"])) for t in todo}
+    assert doc["killed"] and doc["rows"] == expected
+    ran = len(runs.read_text().splitlines())
+    assert doc["nodes"] <= ran < 2 * doc["nodes"], (ran, doc["nodes"])
 
 
 @pytest.mark.slow

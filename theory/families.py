@@ -102,6 +102,15 @@ def _features(family: str, pattern: str | None, m: int) -> dict[int, list[tuple[
     raise FamilyError(f"unknown family {family!r}")
 
 
+def group_sizes(family: str, m: int, pattern: str | None = None) -> list[int]:
+    """The sizes of the variable groups of :func:`build`'s instance without building it: three coordinates per
+    feature image, grouped by view (by feature image for ``PER_FEATURE`` families)."""
+    feats = _features(family, pattern, m)
+    if family in PER_FEATURE:
+        return [3 for i in range(1, m + 1) for _ in feats[i]]
+    return [3 * len(feats[i]) for i in range(1, m + 1)]
+
+
 def integer_cameras(cams: dict[int, Camera]) -> dict[int, Camera]:
     """Each ``Pi_i`` times the lcm of its denominators: the same projective camera, integer entries."""
     out = {}

@@ -36,17 +36,19 @@ import time
 import zlib
 from dataclasses import dataclass
 
+import numpy as np
 
 from theory import pieces as pc
 from theory.classes import VarietyClass, variety_class
-from theory.families import FAMILIES, PER_FEATURE, build, integer_cameras, patterns, plane_basis
-from theory.ladder import Ladder, Tower, lower_degrees
+from theory.families import FAMILIES, PER_FEATURE, build, group_sizes, integer_cameras, patterns, plane_basis
+from theory.ladder import IDEAL, Ladder, Tower, lower_degrees
 from theory.symbols import reference_camera
 
 from numeric.ideals.arrangements import ARRANGEMENTS, cameras, incidence, views_needed
 
 DEFAULT_SEED = 2004
 MAX_MONOMIALS = 1296  # default cap per piece: (2,2,2,2) of three variables a view; --max-monomials
+MONOMIAL_LIMIT = 6 ** 6  # the largest cap --max-monomials accepts: the top piece (2,...,2) of six views
 DEFAULT_VIEWS = (2, 3, 4)
 PROGRESS_MONOMIALS = 2000  # a line on standard error before each piece this large (minutes each at m = 5)
 
@@ -192,42 +194,94 @@ def run_task(task: Task) -> dict:
 
 
 def rows_of_task(task: Task, meter: PeakMemory | None = None) -> dict:
-    """The rows of one task (and, with ``keep_certificates``, the exact bases and generators); with a running
-    ``meter``, each row's piece is timed (``"piece_timings"``).
+    """The rows of one task (and, with ``keep_certificates``, the exact bases and generators): one
+    :class:`PieceWalk` up every multidegree in order; with a running ``meter``, each row's piece is timed
+    (``"piece_timings"``). :mod:`numeric.ideals.piece_graph` computes the same pieces as separate tasks."""
+    walk = PieceWalk(task)
+    return assemble(task, [walk.step(d, meter) for d in degrees_of(task)])
 
-    Every generated span is built degree by degree (:class:`theory.ladder.Ladder`): ``J_d = sum_v x_v J_{d - e_v}
-    + <G_d>``, with the same dimension over GF(p) as the span of every product ``mu * g``."""
-    inst, cams, plane = instance_of(task)
-    groups, nvars = inst.groups, inst.variety.nvars
-    degree_of = functools.partial(pc.poly_multidegree, groups=groups)
-    minor_deg = [degree_of(f) for f in inst.minors]
-    classical = {k: [(f, degree_of(f)) for f in fs] for k, fs in inst.classical.items()}
-    known, known_deg = _verified(inst, minor_deg, classical) if task.certify else ([], [])
-    tower = Tower(groups, nvars, lambda d: pc.monomials(groups, d, nvars), pc.PRIME, task.max_dense, task.method)
-    ladders = {"known": Ladder(known, known_deg), "minors": Ladder(inst.minors, minor_deg)}
-    acc = []
-    for k in (1, 2, 3, 4):
-        new_k = classical.get(k, [])
-        acc += new_k
-        # the same generators as the level below: the same ladder (computed once)
-        ladders[f"views {k}"] = Ladder([f for f, _ in acc], [g for _, g in acc]) if new_k or k == 1 else \
-            ladders[f"views {k - 1}"]
-    for name, fs in inst.determinantal.items():
-        ladders[name] = Ladder(fs, [degree_of(f) for f in fs])
-    known = list(known)
-    known_deg = list(known_deg)
-    vc = class_of(task)
-    t0 = time.perf_counter()
-    rows, skipped, certificates = [], [], []
-    piece_timings = []
-    for d in multidegrees(len(groups), task.max_degree):
+
+@functools.lru_cache(maxsize=64)
+def known_generators(task: Task) -> tuple[tuple, tuple]:
+    """The exact generators that certify rows, with their multidegrees: every minor of the family's matrix (each
+    checked to vanish on the variety exactly) and every classical constraint (checked on building); empty without
+    ``certify``."""
+    if not task.certify:
+        return (), ()
+    inst = instance_of(task)[0]
+    degree_of = functools.partial(pc.poly_multidegree, groups=inst.groups)
+    gens, degs = [], []
+    for f in inst.minors:
+        if not inst.variety.vanishes(f):
+            raise AssertionError(f"{inst.label}: a minor of the matrix does not vanish on the family's variety")
+        gens.append(f)
+        degs.append(degree_of(f))
+    for fs in inst.classical.values():
+        gens += fs
+        degs += [degree_of(f) for f in fs]
+    return tuple(gens), tuple(degs)
+
+
+class PieceWalk:
+    """One task's spans mod p, carried from piece to piece: the tower of interpolated ``I(V)_d`` and one
+    :class:`theory.ladder.Ladder` per generated ideal (the certifying generators, the minors, the classical
+    constraints by number of views, the determinantal generators).
+
+    Every generated span is built degree by degree: ``J_d = sum_v x_v J_{d - e_v} + <G_d>``, with the same dimension
+    over GF(p) as the span of every product ``mu * g``. :meth:`step` computes the piece of degree ``d`` from those of
+    degree ``d - e_v``, which this walk computed before (:func:`rows_of_task`) or received from another process
+    (:meth:`load`, with what :meth:`export` gave there: :mod:`numeric.ideals.piece_graph`)."""
+
+    def __init__(self, task: Task):
+        self.task = task
+        self.inst, self.cams, self.plane = instance_of(task)
+        groups, nvars = self.inst.groups, self.inst.variety.nvars
+        degree_of = functools.partial(pc.poly_multidegree, groups=groups)
+        minor_deg = [degree_of(f) for f in self.inst.minors]
+        classical = {k: [(f, degree_of(f)) for f in fs] for k, fs in self.inst.classical.items()}
+        known, known_deg = known_generators(task)
+        self.tower = Tower(groups, nvars, lambda d: pc.monomials(groups, d, nvars), pc.PRIME, task.max_dense,
+                           task.method)
+        self.ladders = {"known": Ladder(list(known), list(known_deg)), "minors": Ladder(self.inst.minors, minor_deg)}
+        acc = []
+        for k in (1, 2, 3, 4):
+            new_k = classical.get(k, [])
+            acc += new_k
+            # the same generators as the level below: the same ladder (computed once)
+            self.ladders[f"views {k}"] = Ladder([f for f, _ in acc], [g for _, g in acc]) if new_k or k == 1 else \
+                self.ladders[f"views {k - 1}"]
+        for name, fs in self.inst.determinantal.items():
+            self.ladders[name] = Ladder(fs, [degree_of(f) for f in fs])
+        self.vc = class_of(task)
+        self.t0 = time.perf_counter()
+
+    def export(self, d) -> dict:
+        """What the pieces above ``d`` need of it: ``Ann(I(V)_d)`` and each ladder's ``J_d``."""
+        return {"ann": self.tower.ann[d],
+                "ladders": {name: lad.bases[d] for name, lad in _unique(self.ladders).items() if d in lad.bases}}
+
+    def load(self, d, state: dict) -> None:
+        """Take the piece of degree ``d`` as :meth:`export` gave it (in another process)."""
+        self.tower.open(d)
+        self.tower.ann[d] = state["ann"]
+        for name, lad in _unique(self.ladders).items():
+            if name in state["ladders"]:
+                value = state["ladders"][name]
+                lad.bases[d] = IDEAL if isinstance(value, str) else value   # the marker, compared by identity
+                if name == "known" and not (isinstance(value, np.ndarray) and value.shape[0] == 0):
+                    lad.empty = False   # generators were added below (lift_missing), as in one walk
+
+    def step(self, d, meter: PeakMemory | None = None) -> dict:
+        """The piece of degree ``d``: ``{"multidegree", "row"}`` (the row None at total degree 1), ``"skipped"``
+        (above the monomial cap: nothing else), ``"missing"`` (exact generators of ``I(V)_d`` added to certify
+        it), ``"parameters"`` (its samples, for a certificate) and, with ``meter``, ``"timing"``."""
+        task, inst, tower, ladders = self.task, self.inst, self.tower, self.ladders
         if meter is not None:
             meter.reset()
-        n = pc.monomial_count(groups, d)
-        if n > task.max_monomials:
-            skipped.append({"multidegree": list(d), "monomials": n,
-                            "reason": f"more than {task.max_monomials} monomials (--max-monomials)"})
-            continue
+        out = empty_step(task, d)
+        n = pc.monomial_count(inst.groups, d)
+        if out["skipped"] is not None:
+            return out
         if any(not tower.has(low) for _, low in lower_degrees(d)):
             raise AssertionError(f"{task}: a lower piece of {d} is missing")
         for obj in (tower, *_unique(ladders).values()):
@@ -235,7 +289,7 @@ def rows_of_task(task: Task, meter: PeakMemory | None = None) -> dict:
         tower.open(d)
         if n >= PROGRESS_MONOMIALS:
             print(f"[{task.label}, m = {task.views}, {task.cameras}] degree {''.join(map(str, d))}: {n} monomials, "
-                  f"{time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+                  f"{time.perf_counter() - self.t0:.0f} s", file=sys.stderr, flush=True)
         sample_seed = seed_of(task.label, task.cameras, task.views, task.seed, "".join(map(str, d)))
         piece = pc.interpolate(inst.variety, d, random.Random(sample_seed))
         tower.set_ideal(d, piece._rows)
@@ -247,8 +301,7 @@ def rows_of_task(task: Task, meter: PeakMemory | None = None) -> dict:
                 missing = pc.lift_missing(inst.variety, piece, ladders["known"].primal(d, tower))
                 if missing is not None:
                     certified = True
-                    known += missing
-                    known_deg += [d] * len(missing)
+                    out["missing"] = missing
                     ladders["known"].add(d, missing, tower)
         if sum(d) < 2:
             if piece.dim_ideal:
@@ -256,7 +309,7 @@ def rows_of_task(task: Task, meter: PeakMemory | None = None) -> dict:
             for name, lad in _unique(ladders).items():
                 if name != "known":
                     lad.piece(d, tower)
-            continue
+            return out
         lower_dim = tower.lower_dim(d)
         once = {id(lad): lad.piece(d, tower, task.max_dense) for name, lad in _unique(ladders).items() if name != "known"}
         dims = {name: once[id(lad)] for name, lad in ladders.items() if name != "known"}
@@ -267,8 +320,8 @@ def rows_of_task(task: Task, meter: PeakMemory | None = None) -> dict:
                "dim_kfocal": dims.get("k-focal"), "dim_planes": dims.get("planes"),
                "new_generators": None if lower_dim is None else piece.dim_ideal - lower_dim, "field": pc.field_name(),
                "certified": certified,
-               "class": vc.coefficients, "degree": vc.degree,
-               "incidence": incidence(cams), "samples": piece.samples, "seed": task.seed,
+               "class": self.vc.coefficients, "degree": self.vc.degree,
+               "incidence": incidence(self.cams), "samples": piece.samples, "seed": task.seed,
                "camera_seed": seed_of(task.cameras, task.views, task.seed),
                "sample_seed": sample_seed}
         row["not_computed"] = [key for key, name in (("dim_minors", "minors"), ("dim_multilinear", "views 4"),
@@ -278,13 +331,48 @@ def rows_of_task(task: Task, meter: PeakMemory | None = None) -> dict:
         for key in ("dim_minors", "dim_multilinear", "new_generators", "dim_kfocal", "dim_planes"):
             if row[key] is not None and not 0 <= row[key] <= row["dim_ideal"]:
                 raise AssertionError(f"{task} {d}: {key} = {row[key]} outside 0..dim_ideal = {row['dim_ideal']}")
-        rows.append(row)
+        out["row"] = row
         if meter is not None:
-            piece_timings.append({"multidegree": list(d), "monomials": n, "seconds": round(meter.elapsed(), 3),
-                                  "peak_mb": round(meter.peak)})
+            out["timing"] = {"multidegree": list(d), "monomials": n, "seconds": round(meter.elapsed(), 3),
+                             "peak_mb": round(meter.peak)}
         if task.keep_certificates and certified:
-            certificates.append(_certificate(inst, cams, plane, piece, row, known, known_deg))
-    return {"task": task, "rows": rows, "skipped": skipped, "certificates": certificates, "piece_timings": piece_timings,
+            out["parameters"] = piece.parameters
+        return out
+
+
+def degrees_of(task: Task) -> list[tuple[int, ...]]:
+    """The task's multidegrees in the order they are computed (:func:`multidegrees`, one entry per group)."""
+    return multidegrees(len(group_sizes(task.family, task.views, task.pattern)), task.max_degree)
+
+
+def monomial_count(task: Task, d) -> int:
+    """The monomials of degree ``d`` in the task's variables (without building its instance)."""
+    return pc.monomial_count([range(k) for k in group_sizes(task.family, task.views, task.pattern)], d)
+
+
+def empty_step(task: Task, d) -> dict:
+    """A step's output before its piece is computed; for a piece above the task's monomial cap, all there is."""
+    n = monomial_count(task, d)
+    skipped = {"multidegree": list(d), "monomials": n,
+               "reason": f"more than {task.max_monomials} monomials (--max-monomials)"} if n > task.max_monomials else None
+    return {"multidegree": list(d), "row": None, "skipped": skipped, "missing": [], "parameters": None, "timing": None}
+
+
+def assemble(task: Task, steps: list[dict]) -> dict:
+    """A task's result from its pieces' :meth:`PieceWalk.step` outputs, in the order of :func:`multidegrees`: the
+    rows, the skipped pieces, the timings, and the certificates (each with the generators of degree at most its
+    own: the task's known ones and those added below it, in that order)."""
+    inst, cams, plane = instance_of(task)
+    known, known_deg = map(list, known_generators(task))
+    certificates = []
+    for s in steps:
+        known += s["missing"]
+        known_deg += [tuple(s["multidegree"])] * len(s["missing"])
+        if s["parameters"] is not None:
+            certificates.append(_certificate(inst, cams, plane, s["parameters"], s["row"], known, known_deg))
+    return {"task": task, "rows": [s["row"] for s in steps if s["row"] is not None],
+            "skipped": [s["skipped"] for s in steps if s["skipped"] is not None], "certificates": certificates,
+            "piece_timings": [s["timing"] for s in steps if s["timing"] is not None],
             "generators": {"minors": len(inst.minors), "rank_bound": inst.rank_bound,
                            "classical": {str(k): len(v) for k, v in inst.classical.items()}}}
 
@@ -299,27 +387,12 @@ def _unique(ladders: dict) -> dict:
     return out
 
 
-def _verified(inst, minor_deg, classical):
-    """The generators that vanish on the variety exactly (every minor is checked; classical ones were on building)."""
-    gens, degs = [], []
-    for f, dg in zip(inst.minors, minor_deg):
-        if not inst.variety.vanishes(f):
-            raise AssertionError(f"{inst.label}: a minor of the matrix does not vanish on the family's variety")
-        gens.append(f)
-        degs.append(dg)
-    for fs in classical.values():
-        for f, dg in fs:
-            gens.append(f)
-            degs.append(dg)
-    return gens, degs
-
-
 def _poly_text(f, symbols) -> str:
     import sympy as sp
     return str(sp.Add(*[c * sp.Mul(*[s ** k for s, k in zip(symbols, e) if k]) for e, c in sorted(f.items())]))
 
 
-def _certificate(inst, cams, plane, piece, row, known, known_deg) -> dict:
+def _certificate(inst, cams, plane, parameters, row, known, known_deg) -> dict:
     """Everything needed to recheck a row with sympy: the parametrised images, the exact generators whose products
     span the piece (lower bound), and the integer parameter points of the interpolation (upper bound)."""
     d = tuple(row["multidegree"])
@@ -330,7 +403,7 @@ def _certificate(inst, cams, plane, piece, row, known, known_deg) -> dict:
             "cameras": {str(i): [[str(v) for v in c.Pi.row(r)] for r in range(3)] for i, c in sorted(cams.items())},
             "plane": [[str(v) for v in plane[0]], str(plane[1])],
             "generators": [{"multidegree": list(g), "poly": _poly_text(f, inst.symbols)} for f, g in gens],
-            "sample_parameters": piece.parameters}
+            "sample_parameters": parameters}
 
 
 def family_of_instance(views: int, pattern: str, kind: str = "pattern") -> tuple[str | None, str | None, str]:
