@@ -21,8 +21,12 @@ def _check_noise_options(args) -> None:
 
 def cmd_check(args) -> int:
     from .output import strict_json
-    path = Path(args.scene)
+    scenes = args.scene if isinstance(args.scene, list) else [args.scene]
     _check_noise_options(args)
+    if len(scenes) > 1:
+        return _check_datasets(args, [Path(s) for s in scenes])
+    args.scene = scenes[0]
+    path = Path(args.scene)
     if path.is_dir():
         return _check_dataset(args, path)
     from numeric.measured.scene_file import SceneError, parse_scene
@@ -81,13 +85,7 @@ def _check_dataset(args, path: Path) -> int:
         except DatasetError as e:
             raise UsageError(str(e)) from None
     if args.json:
-        keys = ("kind", "id", "row", "views", "images", "score", "chi2", "dof", "consistent", "suspect_view",
-                "suspect_image", "consistent_without_suspect")
-        doc = {"summary": res["summary"], "false_alarm": res["false_alarm"], "notes": res["notes"],
-               "images": res["images"], "tracks": [{k: t[k] for k in keys} for t in res["tracks"]]}
-        if "filtered" in res:
-            doc["filtered"] = res["filtered"]
-        sys.stdout.write(strict_json(doc) + "\n")
+        sys.stdout.write(strict_json(_dataset_doc(res)) + "\n")
     else:
         text = render(res, args.top)
         if "filtered" in res:
@@ -95,8 +93,84 @@ def _check_dataset(args, path: Path) -> int:
             text += (f"wrote {f['path']}: the dataset without {f['observations']} observation(s) and "
                      f"{f['tracks']} track(s) the check rejects\n")
         sys.stdout.write(text)
-    flagged = res["summary"]["points"]["flagged"] + res["summary"]["lines"]["flagged"]
-    return 1 if args.fail_on_flag and flagged else 0
+    return 1 if args.fail_on_flag and _flagged(res) else 0
+
+
+def _flagged(res: dict) -> int:
+    return res["summary"]["points"]["flagged"] + res["summary"]["lines"]["flagged"]
+
+
+def _dataset_doc(res: dict) -> dict:
+    """A dataset's result as ``--json`` writes it."""
+    keys = ("kind", "id", "row", "views", "images", "score", "chi2", "dof", "consistent", "suspect_view",
+            "suspect_image", "consistent_without_suspect")
+    doc = {"summary": res["summary"], "false_alarm": res["false_alarm"], "notes": res["notes"],
+           "images": res["images"], "tracks": [{k: t[k] for k in keys} for t in res["tracks"]]}
+    if "filtered" in res:
+        doc["filtered"] = res["filtered"]
+    return doc
+
+
+def _checked(item: tuple) -> tuple[str, object]:
+    """One dataset of ``mvrank check DIR DIR ...`` in a worker: ``("ok", result)`` or ``("error", one line)``."""
+    from numeric.measured.dataset import DatasetError
+    from numeric.measured.readers import read_dataset
+    from numeric.measured.track_check import check_dataset
+    path, sigma_px, false_alarm, noise, max_bytes = item
+    t0 = time.perf_counter()
+    try:
+        ds = read_dataset(Path(path), max_bytes)
+    except DatasetError as e:
+        return "error", str(e)
+    t_read = time.perf_counter() - t0
+    res = check_dataset(ds, sigma_px, false_alarm, noise)
+    res["summary"]["seconds"] = time.perf_counter() - t0
+    res["summary"]["read_seconds"] = t_read
+    return "ok", res
+
+
+def _check_datasets(args, paths: list[Path]) -> int:
+    """``mvrank check DIR DIR ...``: each dataset a task on the engine ``--jobs`` / ``--scheduler`` name; the
+    reports in the order given, written once every dataset is checked (a dataset that cannot be read: one line,
+    status 2, nothing written). Exit status as for one dataset, over all of them."""
+    from numeric.measured.track_check import render
+
+    from .engine import describe, run_tasks
+    from .output import strict_json
+    from numeric.measured.dataset import DatasetError
+    from numeric.measured.readers import dataset_layout
+    bad = [p for p in paths if not p.is_dir()]
+    if bad:
+        raise UsageError(f"{bad[0]}: with more than one SCENE each must be a dataset directory" +
+                         ("" if bad[0].exists() else " (no such directory)"))
+    try:
+        for p in paths:                 # each one's layout before any work: a wrong folder is one line
+            dataset_layout(p)
+    except DatasetError as e:
+        raise UsageError(str(e)) from None
+    if len(set(p.resolve() for p in paths)) < len(paths):
+        raise UsageError("a dataset is named twice")
+    if args.tol is not None:
+        raise UsageError("--tol is for a single scene; a dataset is decided by the noise model (--sigma-px, "
+                         "--false-alarm)")
+    if args.write_filtered is not None:
+        raise UsageError("--write-filtered writes one dataset: give one dataset directory")
+    items = [(str(p), args.sigma_px, args.false_alarm, args.noise, args.max_model_bytes) for p in paths]
+    progress(f"checking {len(items)} datasets on {describe(args.jobs, args.scheduler)}")
+    results = {}
+    for done, (item, (status, res)) in enumerate(run_tasks(_checked, items, min(args.jobs, len(items)),
+                                                           args.scheduler), start=1):
+        if status == "error":
+            raise UsageError(res)
+        results[item[0]] = res
+        progress(f"[{done}/{len(items)}] {item[0]}: {res['summary']['points']['tracks']} point and "
+                 f"{res['summary']['lines']['tracks']} line tracks, {_flagged(res)} flagged")
+    ordered = [(str(p), results[str(p)]) for p in paths]
+    if args.json:
+        sys.stdout.write(strict_json({"datasets": [{"path": p, **_dataset_doc(r)} for p, r in ordered]}) + "\n")
+    else:
+        sys.stdout.write("\n".join(f"== {p} ==\n{render(r, args.top)}" for p, r in ordered))
+    return 1 if args.fail_on_flag and any(_flagged(r) for _, r in ordered) else 0
 
 
 def _default_datasets() -> list[Path]:

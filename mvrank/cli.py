@@ -82,7 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "matter). Exit status: a scene 0 consistent, 1 not; a dataset 0 once checked (flagged tracks "
                        "are results), 1 with --fail-on-flag when any track is flagged; 2 bad input; 130 "
                        "interrupted.")
-    c.add_argument("scene", help="scene JSON, or a dataset directory")
+    c.add_argument("scene", nargs="+", metavar="SCENE", help="scene JSON, or one or more dataset directories "
+                   "(several: each a task on --jobs worker processes or --scheduler, the reports in the order given)")
     c.add_argument("--sigma-px", type=float, help="noise level in pixels per image coordinate (image units for a "
                    "camera without K); datasets: estimated per kind from the tracks when not given; scenes: the rank "
                    "is then decided by a chi-square test instead of the singular-value rule")
@@ -105,6 +106,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "scripts)")
     c.add_argument("--max-model-bytes", type=int_in("--max-model-bytes", 1, 10 ** 15), default=L.MODEL_MAX_BYTES,
                    help=f"COLMAP models: refuse one whose files take more bytes (default: {L.MODEL_MAX_BYTES})")
+    c.add_argument("--jobs", type=jobs, default=2, help="several datasets: worker processes (default: 2)")
+    add_scheduler_option(c, "datasets (several)")
     c.set_defaults(func=cmd_check)
 
     b = sub.add_parser("benchmark", help=COMMANDS["benchmark"], description=COMMANDS["benchmark"] + ": mismatches "

@@ -41,6 +41,25 @@ def test_a_local_cluster_writes_the_same_files_as_the_worker_pool(argv, tmp_path
         assert _files(pieces) == _files(pool)
 
 
+@pytest.mark.slow
+def test_several_datasets_checked_on_a_local_cluster_as_on_the_pool():
+    """``mvrank check A B C --json --scheduler local``: the pool's documents, wall times aside."""
+    import json
+    data = [str(ROOT / "data" / "vgg" / "corridor"), str(ROOT / "data" / "colmap" / "model-house-opencv"),
+            str(ROOT / "data" / "vgg" / "merton-college-1")]
+    a = _mvrank("check", *data, "--json", "--jobs", "2")
+    b = _mvrank("check", *data, "--json", "--jobs", "2", "--scheduler", "local")
+    assert a.returncode == 0 and b.returncode == 0, (a.stderr[-2000:], b.stderr[-2000:])
+    assert "on a local Dask cluster of 2 worker process(es)" in b.stderr
+
+    def timeless(out):
+        docs = json.loads(out)["datasets"]
+        for d in docs:
+            del d["summary"]["seconds"], d["summary"]["read_seconds"]
+        return docs
+    assert timeless(a.stdout) == timeless(b.stdout) and len(timeless(a.stdout)) == 3
+
+
 def test_an_unreachable_scheduler_is_one_line_and_status_2(tmp_path, monkeypatch):
     from mvrank import engine
     monkeypatch.setattr(engine, "SCHEDULER_TIMEOUT", 2)

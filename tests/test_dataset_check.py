@@ -5,6 +5,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from claims.core import Tolerance
 from mvrank.cli import main
 
@@ -141,3 +143,43 @@ def test_the_check_of_a_sequence_is_invariant_to_scaling_a_camera(tmp_path, caps
         [(t["kind"], t["row"], t["consistent"], t["suspect_view"]) for t in ref["tracks"]]
     a, b = np.array([t["score"] for t in got["tracks"]]), np.array([t["score"] for t in ref["tracks"]])
     assert np.allclose(a, b, rtol=1e-8, atol=1e-12), np.max(np.abs(a - b) / np.maximum(b, 1e-300))
+
+
+SEVERAL = [VGG / "corridor", ROOT / "data" / "colmap" / "model-house-opencv", VGG / "model-house"]
+
+
+def _timeless(doc: dict) -> dict:
+    """A dataset's JSON without its wall times (the only part two runs may differ in)."""
+    return {**doc, "summary": {k: v for k, v in doc["summary"].items() if k not in ("seconds", "read_seconds")}}
+
+
+def test_several_datasets_are_each_one_checked_alone_in_the_order_given(capsys):
+    """``mvrank check A B C --json`` on two worker processes: one document per dataset, in the order given (not the
+    order they finished), each what ``mvrank check A --json`` writes; progress on standard error."""
+    assert main(["check", *map(str, SEVERAL), "--json", "--jobs", "2"]) == 0
+    out = capsys.readouterr()
+    doc = json.loads(out.out)
+    assert [d["path"] for d in doc["datasets"]] == [str(p) for p in SEVERAL]
+    assert out.err.count("flagged") == len(SEVERAL)
+    for d, path in zip(doc["datasets"], SEVERAL):
+        assert main(["check", str(path), "--json"]) == 0
+        alone = json.loads(capsys.readouterr().out)
+        assert _timeless({k: v for k, v in d.items() if k != "path"}) == _timeless(alone), path
+    assert main(["check", *map(str, SEVERAL[:2]), "--top", "1"]) == 0
+    text = capsys.readouterr().out
+    assert text.index(f"== {SEVERAL[0]} ==") < text.index(f"== {SEVERAL[1]} ==")
+    assert main(["check", *map(str, SEVERAL[:2]), "--fail-on-flag"]) == 1     # both have flagged tracks
+
+
+@pytest.mark.parametrize("argv,needle", [
+    ([str(VGG / "corridor"), str(VGG / "nowhere")], "no such directory"),
+    ([str(VGG / "corridor"), str(ROOT / "docs")], "neither a VGG-layout dataset"),
+    ([str(VGG / "corridor"), str(VGG / "README.md")], "each must be a dataset directory"),
+    ([str(VGG / "corridor"), str(VGG / "corridor") + "/"], "named twice"),
+    ([str(VGG / "corridor"), str(VGG / "model-house"), "--write-filtered", "x"], "give one dataset"),
+    ([str(VGG / "corridor"), str(VGG / "model-house"), "--tol", "0.1"], "--tol is for a single scene"),
+])
+def test_several_datasets_bad_input_is_one_line_before_any_work(argv, needle, capsys):
+    assert main(["check", *argv]) == 2
+    out = capsys.readouterr()
+    assert out.out == "" and out.err.count("\n") == 1 and needle in out.err, out.err

@@ -187,14 +187,20 @@ def read_vgg(folder: Path) -> Dataset:
 def read_dataset(path, max_model_bytes: int | None = None) -> Dataset:
     """A directory in the VGG layout (``*.P``) or a COLMAP model (binary or text, :mod:`numeric.measured.colmap_model`)."""
     p = Path(path)
+    return read_colmap(p, max_model_bytes) if dataset_layout(p) == "colmap" else read_vgg(p)
+
+
+def dataset_layout(path) -> str:
+    """``"colmap"`` or ``"vgg"`` by the directory's files (nothing read), or a DatasetError saying what it is not."""
+    p = Path(path)
     if not p.exists():
         raise DatasetError(f"{p}: no such file or directory")
     if not p.is_dir():
         raise DatasetError(f"{p}: not a directory (a dataset is a VGG-layout folder or a COLMAP model folder)")
     if looks_like_colmap(p):
-        return read_colmap(p, max_model_bytes)
+        return "colmap"
     if any(p.glob("*.P")):
-        return read_vgg(p)
+        return "vgg"
     models = sorted(q.name for q in p.iterdir() if q.is_dir() and looks_like_colmap(q))
     if models:
         raise DatasetError(f"{p}: a folder of COLMAP models ({', '.join(models[:5])}); give one of them, e.g. "
