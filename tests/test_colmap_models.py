@@ -336,8 +336,10 @@ def test_the_readme_quotes_the_agreement_table():
     """The site's COLMAP paragraph (docs/guide/check.md), as a reader sees it: its kappa and undistorted-kappa ranges
     and model count are the table's (computed here again, apart from the page's value blocks)."""
     import re
+
+    from .tools import as_read
     doc = json.loads(AGREEMENT.read_text())
-    text = " ".join(re.sub(r"<!--.*?-->", "", (ROOT / "docs" / "guide" / "check.md").read_text()).split())
+    text = " ".join(as_read(ROOT / "docs" / "guide" / "check.md").split())
     k = [r["kappa"] for r in doc["rows"]]
     u = [r["undistorted_kappa"] for r in doc["rows"]]
     m = re.search(r"Cohen's kappa ([0-9.]+) to ([0-9.]+) and AUC ([0-9.]+) on (\d+) models up to (\d+) per-image "

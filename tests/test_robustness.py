@@ -14,6 +14,7 @@ from numeric.base import limits as L
 from mvrank.cli import main
 
 from .cpu import children_cpu, own_cpu
+from .tools import as_read
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -243,7 +244,7 @@ def test_help_documents_every_option_with_its_default():
 
 def test_the_documentation_states_the_limits_of_the_code():
     pages = [ROOT / "README.md", *sorted((ROOT / "docs" / "guide").glob("*.md"))]
-    text = re.sub(r"<!--.*?-->", "", "\n".join(p.read_text() for p in pages))    # as a reader sees it (value blocks)
+    text = as_read(*pages)
     lo, hi = L.TABLE_VIEWS
     assert f"[--views {lo}..{hi}]" in text and "--views 2..5" not in text
     for phrase in (f"at most {L.CHECK_MAX_VIEWS} views", f"at most {L.CHECK_MAX_FEATURES_PER_VIEW} features per view",

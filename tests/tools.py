@@ -13,3 +13,9 @@ def tool(name: str):
     sys.modules[name] = mod
     spec.loader.exec_module(mod)
     return mod
+
+
+def as_read(*pages: Path) -> str:
+    """Pages as a reader sees them: joined, HTML comments (the value blocks' markers) removed."""
+    import re
+    return re.sub(r"<!--.*?-->", "", "\n".join(p.read_text() for p in pages), flags=re.S)
