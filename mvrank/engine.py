@@ -24,6 +24,7 @@ the pool's result when the workers run the same code on the same kind of CPU and
 """
 from __future__ import annotations
 
+import contextlib
 import itertools
 import re
 import signal
@@ -129,15 +130,9 @@ def _pool_graph(func, deps: dict, jobs: int):
             finished(k, state)
             yield k, out
         return
-    import multiprocessing as mp
     import queue
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        pool = mp.get_context("fork").Pool(jobs, initializer=_ignore_sigint)
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
     done: queue.Queue = queue.Queue()
-    try:
+    with _fork_pool(jobs) as pool:
         running = 0
         for _ in range(len(deps)):
             while ready and running < jobs:
@@ -152,11 +147,6 @@ def _pool_graph(func, deps: dict, jobs: int):
             running -= 1
             finished(k, state)
             yield k, out
-    except BaseException:
-        pool.terminate()
-        raise
-    pool.close()
-    pool.join()
 
 
 class _GraphNode:
@@ -185,6 +175,14 @@ def _pool(func, items, jobs: int):
         for it in items:
             yield it, func(it)
         return
+    with _fork_pool(jobs) as pool:
+        yield from pool.imap_unordered(_Indexed(func), items)
+
+
+@contextlib.contextmanager
+def _fork_pool(jobs: int):
+    """A ``fork`` pool of ``jobs`` processes that ignore SIGINT; terminated if the block is left by an exception
+    (Ctrl-C, or a consumer that stops early), else closed and joined."""
     import multiprocessing as mp
     old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})   # a Ctrl-C to the group waits until the
     try:                                                                # workers ignore it
@@ -192,8 +190,7 @@ def _pool(func, items, jobs: int):
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
     try:
-        for it, res in pool.imap_unordered(_Indexed(func), items):
-            yield it, res
+        yield pool
     except BaseException:
         pool.terminate()
         raise

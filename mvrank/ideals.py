@@ -242,6 +242,9 @@ def _task_line(task, res) -> str:
     return f"{task.label}, m = {task.views}, {task.cameras}: {len(res['rows'])} rows"
 
 
+PIECE_STEPS = 20  # --granularity piece without a terminal: a progress line at every twentieth of the pieces
+
+
 def _by_pieces(todo, args, bar, progress, t0) -> dict:
     """``--granularity piece``: every task's pieces as one task graph (:mod:`numeric.ideals.piece_graph`) on the
     engine ``--scheduler`` names; a task's result is assembled when its last piece is in."""
@@ -260,6 +263,8 @@ def _by_pieces(todo, args, bar, progress, t0) -> dict:
         outputs[task][d] = out
         left[task] -= 1
         bar(done, len(deps), "pieces", t0)
+        if not sys.stderr.isatty() and done * PIECE_STEPS // len(deps) > (done - 1) * PIECE_STEPS // len(deps):
+            progress(f"[pieces {done}/{len(deps)}] {time.perf_counter() - t0:.0f} s")
         if left[task] == 0:
             results[task] = pg.result(task, outputs.pop(task))
             finished += 1

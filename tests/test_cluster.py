@@ -39,6 +39,7 @@ def test_a_local_cluster_writes_the_same_files_as_the_worker_pool(argv, tmp_path
         c = _mvrank(*argv, "--jobs", "2", "--out", str(pieces), "--scheduler", "local", "--granularity", "piece")
         assert c.returncode == 0, c.stderr[-2000:]
         assert _files(pieces) == _files(pool)
+        assert c.stderr.count("[pieces ") >= 10, c.stderr[-2000:]      # progress: every twentieth of the pieces
 
 
 @pytest.mark.slow

@@ -1,4 +1,4 @@
-"""Ctrl-C at any instant: 30 SIGINTs at seeded random instants between 0.1 and 20 s over six commands (during the
+"""Ctrl-C at any instant: 30 SIGINTs at seeded random instants between 0.1 and 20 s over seven commands (during the
 imports, while a pool starts, runs or shuts down, while files are written), each run ending within 3 s of its
 signal with one line and exit status 130, no traceback and no half-written output; the same again with the cores
 kept busy by two other processes. A run that finished before its signal must have finished cleanly."""
@@ -18,6 +18,7 @@ VGG = ROOT / "data" / "vgg"
 COMMANDS = {
     "tables": ["tables", "--views", "5", "--jobs", "2", "--out", "{out}"],
     "ideals": ["ideals", "--jobs", "2", "--out", "{out}"],
+    "ideals-by-pieces": ["ideals", "--granularity", "piece", "--jobs", "2", "--out", "{out}"],
     "check": ["check", str(VGG / "corridor"), "--json"],
     "reconstruct": ["reconstruct", str(VGG / "model-house"), "--json"],
     "simulate": ["simulate", "--trials", "1000", "--jobs", "2", "--out", "{out}"],

@@ -4,10 +4,13 @@ with the four ways interleaved (this machine's speed drifts between minutes), th
 the files of every run compared with the first (they must be equal).
 
     python tools/bench_cluster.py                  # docs/cluster/speedup.json and .md (a few minutes on 2 cores)
+    python tools/bench_cluster.py --part graph     # only the one-task graph part (about a quarter of an hour)
 
 What a cluster of N machines gains is bounded by the number of tasks a command has (the catalogue: one per family,
 arrangement and view count; simulate: --jobs chunks per level), not by N: the table states the tasks beside the
-times.
+times. The graph part runs one large catalogue task by task and by pieces (``--granularity piece``): by task it is
+one process whatever the workers; by pieces it spreads, and the sum of its nodes' seconds against the walk's
+pieces' is what a node costs on top of its piece (a new walk, the predecessors' states loaded, the transfers).
 """
 from __future__ import annotations
 
@@ -29,14 +32,20 @@ WORKLOADS = {
 }
 REPEATS = 3
 ENGINES = [("pool", 1, None), ("pool", 2, None), ("local Dask cluster", 1, "local"), ("local Dask cluster", 2, "local")]
-VARIES = {"timing.json"}   # wall seconds per level: the only output that differs between two runs
+VARIES = {"timing.json", "timings.json"}   # wall seconds: the only outputs that differ between two runs
+GRAPH_WORKLOAD = ["ideals", "--family", "lines", "--views", "5", "--cameras", "collinear:4", "--max-degree", "2",
+                  "--timings"]
+GRAPH_ENGINES = [("task", "pool", 1, None), ("task", "pool", 2, None), ("piece", "pool", 1, None),
+                 ("piece", "pool", 2, None), ("piece", "local Dask cluster", 2, "local")]
 
 
 def _files(folder: Path) -> dict:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.name not in VARIES}
 
 
-def _once(argv: list[str], jobs: int, scheduler: str | None) -> tuple[float, dict]:
+def _once(argv: list[str], jobs: int, scheduler: str | None, timings: list | None = None) -> tuple[float, dict]:
+    """Wall seconds and output files of one run in a new process (its timings.json appended to ``timings``)."""
+    import json
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "mvrank", *argv, "--jobs", str(jobs), "--out", tmp] + \
             (["--scheduler", scheduler] if scheduler else [])
@@ -45,6 +54,8 @@ def _once(argv: list[str], jobs: int, scheduler: str | None) -> tuple[float, dic
         wall = time.perf_counter() - t0
         if res.returncode != 0:
             raise SystemExit(f"{' '.join(cmd)} failed: {res.stderr[-2000:]}")
+        if timings is not None:
+            timings.append(json.loads((Path(tmp) / "timings.json").read_text()))
         return wall, _files(Path(tmp))
 
 
@@ -61,6 +72,31 @@ def run(name: str, argv: list[str]) -> list[dict]:
                   file=sys.stderr)
     return [{"command": name, "engine": e[0], "workers": e[1], "seconds": round(statistics.median(walls[e]), 1),
              "seconds_each": [round(w, 1) for w in walls[e]], "same_files": same[e]} for e in ENGINES]
+
+
+def graph_speedup() -> dict:
+    """One catalogue task (GRAPH_WORKLOAD) once per way of GRAPH_ENGINES, in turn: wall seconds, the seconds of its
+    pieces (one walk) or nodes (the graph) summed, the largest node's state and inputs, and whether the files are
+    the first run's."""
+    rows, first = [], None
+    for gran, engine, jobs, sched in GRAPH_ENGINES:
+        got: list = []
+        wall, files = _once(GRAPH_WORKLOAD + ["--granularity", gran], jobs, sched, got)
+        first = first or files
+        task = got[0]["tasks"][0]
+        pieces = task["pieces"]
+        rows.append({"granularity": gran, "engine": engine, "workers": jobs, "seconds": round(wall, 1),
+                     "piece_seconds": round(sum(q["seconds"] for q in pieces), 1), "pieces": len(pieces),
+                     "step_seconds": round(sum(q.get("step_seconds") or 0 for q in pieces), 1) if gran == "piece"
+                     else None,
+                     "peak_mb": task["peak_mb"],
+                     "largest_state_mb": round(max((q.get("state_bytes", 0) for q in pieces), default=0) / 2 ** 20, 1),
+                     "largest_inputs_mb": round(max((q.get("inputs_bytes", 0) for q in pieces), default=0) / 2 ** 20,
+                                                1),
+                     "same_files": files == first})
+        print(f"graph: {gran}, {engine}, {jobs} worker(s): {wall:.1f} s, same files: {files == first}",
+              file=sys.stderr)
+    return {"workload": "mvrank " + " ".join(GRAPH_WORKLOAD), "rows": rows}
 
 
 TRIM_JOB = (3.0, 0, 30, 7, {"rotated": False, "line_noise_deg": 1.0, "edge_measurement": "once"}, None, 50)
@@ -119,17 +155,19 @@ def tasks_of(name: str) -> int:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=str(ROOT / "docs" / "cluster"))
-    ap.add_argument("--part", choices=["all", "speedup", "malloc-trim"], default="all",
+    ap.add_argument("--part", choices=["all", "speedup", "malloc-trim", "graph"], default="all",
                     help="measure only one part and keep the other from the committed file")
     args = ap.parse_args(argv)
     import json
     old = Path(args.out) / "speedup.json"
     kept = json.loads(old.read_text()) if args.part != "all" and old.exists() else {}
-    rows = [r for name, a in WORKLOADS.items() for r in run(name, a)] if args.part != "malloc-trim" else kept["rows"]
-    trim = malloc_trim_effect() if args.part != "speedup" else kept["malloc_trim"]
+    rows = [r for name, a in WORKLOADS.items() for r in run(name, a)] if args.part in ("all", "speedup") \
+        else kept["rows"]
+    trim = malloc_trim_effect() if args.part in ("all", "malloc-trim") else kept["malloc_trim"]
+    graph = graph_speedup() if args.part in ("all", "graph") else kept.get("graph")
     doc = {"command": "python tools/bench_cluster.py", "cpus": os.cpu_count(), "repeats": REPEATS,
            "workloads": {name: "mvrank " + " ".join(a) for name, a in WORKLOADS.items()},
-           "tasks": {name: tasks_of(name) for name in WORKLOADS}, "rows": rows, "malloc_trim": trim}
+           "tasks": {name: tasks_of(name) for name in WORKLOADS}, "rows": rows, "malloc_trim": trim, "graph": graph}
     base = {r["command"]: r["seconds"] for r in rows if r["engine"] == "pool" and r["workers"] == 1}
     md = ["# Speed-up on Dask", "", f"`{doc['command']}` on {doc['cpus']} cores, each run a new process (imports and "
           f"cluster start included), {REPEATS} rounds interleaved. *seconds*: the median of the rounds (each in "
@@ -146,10 +184,23 @@ def main(argv=None) -> int:
            "(each in brackets):", "", "| where | seconds |", "|---|---|"]
     md += [f"| {k} | {v:.2f} ({', '.join(f'{x:.2f}' for x in trim['seconds_each'][k])}) |"
            for k, v in trim["median_seconds"].items()]
+    if graph:
+        walk = next(r for r in graph["rows"] if r["granularity"] == "task" and r["workers"] == 1)
+        md += ["", f"One large task by task and by pieces (`{graph['workload']}`, each way once, in turn). *speed-up*: "
+               "against by task with one process. *node seconds*: the pieces' seconds summed (by task: one walk's; "
+               "by pieces: every node's, a new walk and its predecessors' states loaded included). *largest state / "
+               "inputs*: the arrays a node passes on and receives (by pieces).", "",
+               "| granularity | engine | workers | seconds | speed-up | node seconds | pieces | peak MB | "
+               "largest state / inputs, MB | same files |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in graph["rows"]:
+            sizes = f"{r['largest_state_mb']} / {r['largest_inputs_mb']}" if r["granularity"] == "piece" else "-"
+            md.append(f"| {r['granularity']} | {r['engine']} | {r['workers']} | {r['seconds']:.1f} | "
+                      f"{walk['seconds'] / r['seconds']:.2f} | {r['piece_seconds']} | {r['pieces']} | {r['peak_mb']} | "
+                      f"{sizes} | {'yes' if r['same_files'] else '**no**'} |")
     from mvrank.output import write_table
     write_table(Path(args.out), "speedup", doc, "\n".join(md) + "\n")
     print(f"wrote {args.out}/speedup.json and speedup.md", file=sys.stderr)
-    return 0 if all(r["same_files"] for r in rows) else 1
+    return 0 if all(r["same_files"] for r in rows + (graph["rows"] if graph else [])) else 1
 
 
 if __name__ == "__main__":

@@ -19,7 +19,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _json(*parts):
-    return json.loads(ROOT.joinpath("docs", *parts).read_text())
+    """A result file under docs/, parsed once per version of it (its size and modification time)."""
+    path = ROOT.joinpath("docs", *parts)
+    st = path.stat()
+    return _parsed(path, st.st_mtime_ns, st.st_size)
+
+
+@lru_cache(maxsize=32)
+def _parsed(path: Path, mtime_ns: int, size: int):
+    return json.loads(path.read_text())
 
 
 def _number(x) -> str:
@@ -252,11 +260,59 @@ def _malloc_trim(which: str) -> str:
     return f"{trimmed / other:.2f}"
 
 
+def _graph(family: str, cameras: str, field: str, workers: str | None = None) -> str:
+    """From ``tools/graph_bounds.py`` (docs/cluster/piece-graph.json), one six-view degree-2 task's graph:
+    ``critical`` (its critical path), ``work``, ``wall W`` (greedy schedule on W workers) in hours or minutes;
+    ``speedup`` (work over critical path), ``near`` (workers within 10 % of the critical path), ``largest``."""
+    doc = _json("cluster", "piece-graph.json")
+    t = next(x for x in doc["tasks"] if (x["family"], x["cameras"]) == (family, cameras))
+    if field == "speedup":
+        return f"{t['max_speedup']:.1f}"
+    if field == "near":
+        return f"{t['workers_near_critical_path']} workers come within {round((doc['near_factor'] - 1) * 100)} % of it"
+    s = {"critical": t["critical_path_seconds"], "work": t["work_seconds"], "largest": t["largest_node_seconds"],
+         "wall": (t["wall_seconds"][workers] if workers else None)}[field]
+    return _duration(s)
+
+
+def _duration(s: float) -> str:
+    return f"about {s / 3600:.1f} h" if s >= 3600 else (f"about {s / 60:.0f} min" if s >= 120 else f"{s:.0f} s")
+
+
+def _graph_speedup(granularity: str, engine: str, workers: str) -> str:
+    """One run of ``tools/bench_cluster.py``'s graph part: ``graph-speedup piece dask 2`` -> ``123.4 s (speed-up
+    1.80)``, against the task on the pool with one process."""
+    rows = _json("cluster", "speedup.json")["graph"]["rows"]
+    name = {"pool": "pool", "dask": "local Dask cluster"}[engine]
+    row = next(r for r in rows if (r["granularity"], r["engine"], r["workers"]) == (granularity, name, int(workers)))
+    base = next(r for r in rows if (r["granularity"], r["engine"], r["workers"]) == ("task", "pool", 1))
+    return f"{row['seconds']:.1f} s (speed-up {base['seconds'] / row['seconds']:.2f})"
+
+
+def _graph_overhead() -> str:
+    """What a node costs on top of its piece: the nodes' seconds (by pieces, one process) over the walk's pieces'."""
+    rows = _json("cluster", "speedup.json")["graph"]["rows"]
+    walk = next(r for r in rows if (r["granularity"], r["workers"]) == ("task", 1))
+    nodes = next(r for r in rows if (r["granularity"], r["engine"], r["workers"]) == ("piece", "pool", 1))
+    return f"{nodes['piece_seconds'] / walk['piece_seconds']:.2f}"
+
+
+def _estimate_check(family: str, cameras: str, what: str) -> str:
+    """The six-view estimate against the run that measured its pieces: ``ratio`` (predicted over measured
+    seconds of the pieces above the cap), ``measured`` (those seconds), ``top`` (the top piece's measured)."""
+    e = next(x for x in _json("ideals", "six-views-degree-2", "estimate.json")["tasks"]
+             if (x["family"], x["cameras"]) == (family, cameras))
+    c = e["check"]
+    return {"ratio": f"{c['predicted_over_measured']:.2f}", "measured": f"{c['measured_seconds_left']} s",
+            "top": f"{c['measured_top_piece_seconds']} s", "predicted": f"{e['predicted_seconds_left']} s"}[what]
+
+
 # --- the ideal catalogue (docs/ideals/) ---
 
 CATALOGUES = {"catalogue": ("ideals", "ideals.json"), "five-views": ("ideals", "five-views", "ideals.json"),
               "six-views": ("ideals", "six-views", "ideals.json"),
-              "six-views-degree-2": ("ideals", "six-views-degree-2", "ideals.json")}
+              "six-views-degree-2": ("ideals", "six-views-degree-2", "ideals.json"),
+              "six-views-points-degree-2": ("ideals", "six-views-points-degree-2", "ideals.json")}
 
 
 @lru_cache(maxsize=4)
@@ -306,8 +362,7 @@ def _six_view_estimate(family: str, cameras: str, what: str) -> str:
     piece alone (``top``), one core, in hours or minutes."""
     e = next(x for x in _json("ideals", "six-views-degree-2", "estimate.json")["tasks"]
              if (x["family"], x["cameras"]) == (family, cameras))
-    s = e["predicted_seconds_left"] if what == "left" else e["predicted_top_piece_seconds"]
-    return f"about {s / 3600:.1f} h" if s >= 3600 else f"about {s / 60:.0f} min"
+    return _duration(e["predicted_seconds_left"] if what == "left" else e["predicted_top_piece_seconds"])
 
 
 def _five_view_slowest() -> str:
@@ -378,6 +433,11 @@ VALUES = {
     "precisions": _precisions,
     "speedup": _speedup,
     "malloc-trim": _malloc_trim,
+    "graph": _graph,
+    "graph-speedup": _graph_speedup,
+    "graph-width": lambda s: str(_json("cluster", "piece-graph.json")["tasks"][0]["widths"][s]),
+    "graph-overhead": _graph_overhead,
+    "estimate-check": _estimate_check,
     "limit": lambda name: _const("numeric.base.limits", name),
     "mutation-score": _mutation_score,
     "quick-budget": lambda: f"{_conftest().QUICK_CPU_BUDGET:g}",

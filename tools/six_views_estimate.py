@@ -8,7 +8,10 @@ predicts the pieces above the cap, up to (2,2,2,2,2,2) with its 6^6 monomials.
     python tools/six_views_estimate.py    # docs/ideals/six-views-degree-2/estimate.json and .md
 
 The estimate is an extrapolation over a decade and more of piece sizes, from the cost of the measured ones: it
-says which pieces are out of reach and roughly why, not when a run would end.
+says which pieces are out of reach and roughly why, not when a run would end. Where a later run measured the
+predicted pieces (``--full``, default ``docs/ideals/six-views-points-degree-2/timings.json``: the points tasks
+with every piece), each such task's prediction is set against those pieces' measured seconds (``"check"``; for a
+run by pieces, each node's step alone, what one walk spends on the piece).
 """
 from __future__ import annotations
 
@@ -38,6 +41,30 @@ def fit(pieces: list[dict]) -> tuple[float, float]:
     return math.exp(my - p * mx), p
 
 
+def _step(q: dict) -> float:
+    """A piece's seconds as one walk spends them: a graph node's step alone (``--granularity piece``)."""
+    return q["step_seconds"] if q.get("step_seconds") is not None else q["seconds"]
+
+
+def check(e: dict, task: dict, full: dict | None, degree: int) -> dict | None:
+    """The estimate's pieces as the full run measured them: their seconds summed, the top piece's, the ratios."""
+    if full is None:
+        return None
+    ran = next((t for t in full["tasks"] if t["family"] == task["family"] and t["cameras"] == task["cameras"]), None)
+    if ran is None:
+        return None
+    measured = {tuple(q["multidegree"]) for q in task["pieces"]}
+    left = [q for q in ran["pieces"] if tuple(q["multidegree"]) not in measured and sum(q["multidegree"]) >= 2]
+    if len(left) != e["pieces_left"]:
+        return None
+    seconds = sum(_step(q) for q in left)
+    top = next(_step(q) for q in ran["pieces"] if q["multidegree"] == [degree] * e["views"])
+    return {"timings": full["path"], "command": full["command"], "pieces": len(left), "measured_seconds_left": round(seconds),
+            "predicted_over_measured": round(e["predicted_seconds_left"] / seconds, 2),
+            "measured_top_piece_seconds": round(top), "top_predicted_over_measured":
+                round(e["predicted_top_piece_seconds"] / top, 2), "peak_mb": ran["peak_mb"]}
+
+
 def estimate(task: dict, m: int, degree: int) -> dict:
     a, p = fit(task["pieces"])
     measured = {tuple(q["multidegree"]): q for q in task["pieces"]}
@@ -63,18 +90,41 @@ def to_markdown(doc: dict) -> str:
         out.append(f"| {e['family']} {e['cameras']} | {e['measured_pieces']} | {e['measured_seconds']} | "
                    f"{e['measured_largest']} | {e['measured_peak_mb']} | {e['fit']['p']} | {e['pieces_left']} | "
                    f"{e['predicted_seconds_left']} | {e['predicted_top_piece_seconds']} ({e['top_piece_monomials']}) |")
+    checked = [e for e in doc["tasks"] if e.get("check")]
+    if checked:
+        out += ["", f"The prediction against a run that measured those pieces (`{checked[0]['check']['timings']}`, "
+                f"every piece; `{checked[0]['check']['command']}`, each piece's step alone):", "",
+                "| task | pieces | predicted s | measured s | predicted / measured | top piece predicted / measured s "
+                "| peak MB |", "|---|---|---|---|---|---|---|"]
+        for e in checked:
+            c = e["check"]
+            out.append(f"| {e['family']} {e['cameras']} | {c['pieces']} | {e['predicted_seconds_left']} | "
+                       f"{c['measured_seconds_left']} | {c['predicted_over_measured']} | "
+                       f"{e['predicted_top_piece_seconds']} / {c['measured_top_piece_seconds']} | {c['peak_mb']} |")
     return "\n".join(out) + "\n"
+
+
+def _rel(path: Path) -> str:
+    return path.resolve().relative_to(ROOT).as_posix() if path.resolve().is_relative_to(ROOT) else str(path)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--timings", default=str(ROOT / "docs" / "ideals" / "six-views-degree-2" / "timings.json"))
     ap.add_argument("--degree", type=int, default=2)
+    ap.add_argument("--full", default=str(ROOT / "docs" / "ideals" / "six-views-points-degree-2" / "timings.json"),
+                    help="a run that measured the predicted pieces (ignored if absent)")
     args = ap.parse_args(argv)
     t = json.loads(Path(args.timings).read_text())
-    doc = {"timings": Path(args.timings).relative_to(ROOT).as_posix() if Path(args.timings).is_relative_to(ROOT)
-           else args.timings, "command": t["command"], "degree": args.degree,
-           "tasks": [estimate(task, task["views"], args.degree) for task in t["tasks"]]}
+    full = None
+    if Path(args.full).exists():
+        full = {**json.loads(Path(args.full).read_text()), "path": _rel(Path(args.full))}
+    tasks = []
+    for task in t["tasks"]:
+        e = estimate(task, task["views"], args.degree)
+        e["check"] = check(e, task, full, args.degree)
+        tasks.append(e)
+    doc = {"timings": _rel(Path(args.timings)), "command": t["command"], "degree": args.degree, "tasks": tasks}
     sys.path.insert(0, str(ROOT))
     from mvrank.output import write_table
     folder = Path(args.timings).parent

@@ -253,7 +253,7 @@ class PieceWalk:
         for name, fs in self.inst.determinantal.items():
             self.ladders[name] = Ladder(fs, [degree_of(f) for f in fs])
         self.vc = class_of(task)
-        self.t0 = time.perf_counter()
+        self.t0 = time.perf_counter()   # None: a single piece (a graph node), no time since the task began
 
     def export(self, d) -> dict:
         """What the pieces above ``d`` need of it: ``Ann(I(V)_d)`` and each ladder's ``J_d``."""
@@ -288,8 +288,9 @@ class PieceWalk:
             obj.forget_below(sum(d))
         tower.open(d)
         if n >= PROGRESS_MONOMIALS:
-            print(f"[{task.label}, m = {task.views}, {task.cameras}] degree {''.join(map(str, d))}: {n} monomials, "
-                  f"{time.perf_counter() - self.t0:.0f} s", file=sys.stderr, flush=True)
+            since = "" if self.t0 is None else f", {time.perf_counter() - self.t0:.0f} s"
+            print(f"[{task.label}, m = {task.views}, {task.cameras}] degree {''.join(map(str, d))}: {n} monomials"
+                  f"{since}", file=sys.stderr, flush=True)
         sample_seed = seed_of(task.label, task.cameras, task.views, task.seed, "".join(map(str, d)))
         piece = pc.interpolate(inst.variety, d, random.Random(sample_seed))
         tower.set_ideal(d, piece._rows)

@@ -48,17 +48,21 @@ def widths(task) -> dict[int, int]:
 
 
 def compute(key: Key, lower: dict) -> tuple[dict, dict]:
-    """One node: the step's output (:meth:`PieceWalk.step`, with ``"node"``: seconds, peak resident MB of this
-    process, and the bytes of its inputs' and of its state's arrays) and the state its successors receive."""
+    """One node: the step's output (:meth:`PieceWalk.step`, with ``"node"``: its seconds, those of the step alone
+    as one walk would time it (None at total degree 1), the peak resident MB of this process while the step ran,
+    and the bytes of its inputs' and of its state's arrays) and the state its successors receive."""
     task, d = key
     with ct.PeakMemory() as pm:
         walk = ct.PieceWalk(task)
+        walk.t0 = None
         for (_, low), state in sorted(lower.items(), key=lambda kv: kv[0][1]):
             walk.load(low, state)
-        out = walk.step(d, meter=None)
+        out = walk.step(d, meter=pm)
         state = walk.export(d)
     out["node"] = {"multidegree": list(d), "monomials": ct.monomial_count(task, d),
-                   "seconds": round(pm.seconds, 3), "peak_mb": round(pm.peak),
+                   "seconds": round(pm.seconds, 3),
+                   "step_seconds": None if out["timing"] is None else out["timing"]["seconds"],
+                   "peak_mb": round(pm.peak),
                    "inputs_bytes": sum(state_bytes(s) for s in lower.values()), "state_bytes": state_bytes(state)}
     return out, state
 
