@@ -302,10 +302,11 @@ class Ladder:
         return b if isinstance(b, Flat) else flat_of_rref(b).complement(tower.p)
 
     def _keep(self, d, value, tower: Tower) -> int:
-        """Store a computed piece (``IDEAL`` where it has the ideal's dimension); its dimension."""
+        """Store a computed piece (``IDEAL`` where it has the ideal's dimension, an empty basis where it is zero
+        rather than its annihilator, all of the ``n`` dimensions); its dimension."""
         n, h = len(tower.monos[d]), tower.ann[d].dim
         a = ann_dim(value, n, h)
-        self.bases[d] = IDEAL if a == h else value
+        self.bases[d] = IDEAL if a == h else (np.zeros((0, n), dtype=np.int64) if a == n else value)
         return n - a
 
     def piece(self, d, tower: Tower, max_dense: int | None = None) -> int | None:
@@ -337,7 +338,11 @@ class Ladder:
             return self._keep(d, rref_basis(rows, tower.p), tower)
         if tower.dual_here(d, [ann_dim(self.bases[low], len(tower.monos[low]), tower.ann[low].dim)
                                for _, low in lows]):
-            parts = [(v, low, self._ann(low, tower)) for v, low in lows]
+            # a zero J_{d - e_v} imposes nothing (its annihilator is everything, n x n): left out
+            parts = [(v, low, self._ann(low, tower)) for v, low in lows if self.dim(low, tower)]
+            if not parts:            # J_d = <G_d>
+                return self._keep(d, rref_basis(here, tower.p) if len(here) else np.zeros((0, n), dtype=np.int64),
+                                  tower)
             return self._keep(d, tower.annihilator(d, parts, here), tower)
         if max_dense is not None and n > max_dense and not any(self.bases[low] is IDEAL for _, low in lows):
             self.bases[d] = None  # short in every degree below: not tried on this size
