@@ -298,3 +298,19 @@ def test_the_five_view_catalogue_is_complete_certified_and_has_the_blow_up_hilbe
             assert rows[(1, 1, 1, 1, 0)]["new_generators"] == (1 if arr == "collinear:4" else 0)
     timings = json.loads((FIVE / "timings.json").read_text())
     assert {(t["family"], t["cameras"]) for t in timings["tasks"]} == tasks
+
+
+def test_the_minors_vanish_in_every_degree_without_the_reference_view():
+    """M is written in the frame of view 1: M_p = [x_i^ R_i x_1, x_i^ T_i] (16), M_l = [l_i^T R_i l_1^, l_i^T T_i]
+    (23); only the last column is free of view 1's image, so every minor of order 2 (rank bound 1) has positive
+    degree in view 1 and the minors' ideal is zero in every multidegree with d_1 = 0: the reason the ladder keeps
+    such pieces as an empty basis (theory/ladder.py). Checked on every committed row of points and lines, up to six
+    views."""
+    docs = Path(__file__).resolve().parents[1] / "docs" / "ideals"
+    seen = 0
+    for f in sorted(docs.glob("**/ideals.json")):
+        for r in json.loads(f.read_text())["rows"]:
+            if r["family"] in ("points", "lines") and r["multidegree"][0] == 0:
+                assert r["dim_minors"] == 0, (f, r["family"], r["cameras"], r["multidegree"])
+                seen += 1
+    assert seen > 500

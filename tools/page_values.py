@@ -289,11 +289,12 @@ def _graph_speedup(granularity: str, engine: str, workers: str) -> str:
     return f"{row['seconds']:.1f} s (speed-up {base['seconds'] / row['seconds']:.2f})"
 
 
-def _graph_overhead() -> str:
-    """What a node costs on top of its piece: the nodes' seconds (by pieces, one process) over the walk's pieces'."""
+def _graph_overhead(workers: str = "1") -> str:
+    """What a node costs on top of its piece: the nodes' seconds (by pieces on the pool of ``workers``) over the
+    walk's pieces' (by task, one process)."""
     rows = _json("cluster", "speedup.json")["graph"]["rows"]
     walk = next(r for r in rows if (r["granularity"], r["workers"]) == ("task", 1))
-    nodes = next(r for r in rows if (r["granularity"], r["engine"], r["workers"]) == ("piece", "pool", 1))
+    nodes = next(r for r in rows if (r["granularity"], r["engine"], r["workers"]) == ("piece", "pool", int(workers)))
     return f"{nodes['piece_seconds'] / walk['piece_seconds']:.2f}"
 
 
@@ -349,6 +350,23 @@ def _pieces(which: str, family: str, cameras: str, views: str) -> str:
 
 def _task_degree(which: str, family: str, cameras: str, views: str) -> str:
     return _number(_task(which, family, cameras, views)[0]["degree"])
+
+def _node(which: str, file: str, degree: str, field: str) -> str:
+    """One piece of a committed ``--timings`` file (``docs/ideals/WHICH/FILE``): ``seconds`` (its node or walk
+    piece), ``peak`` (resident memory, GB) or ``state`` (MB of its state, by pieces)."""
+    q = next(q for t in _json("ideals", which, file)["tasks"] for q in t["pieces"]
+             if "".join(map(str, q["multidegree"])) == degree)
+    if field == "seconds":
+        return f"{q['seconds']:.0f} s"
+    if field == "peak":
+        return f"{q['peak_mb'] / 1000:.2f} GB"
+    return f"{q['state_bytes'] / 2 ** 20:.0f} MB"
+
+
+def _node_work(which: str, file: str) -> str:
+    """The seconds of every piece of a committed ``--timings`` file, summed (by pieces: the node time)."""
+    return f"{sum(q['seconds'] for t in _json('ideals', which, file)['tasks'] for q in t['pieces']):.0f} s"
+
 
 def _five_view_tasks(which: str = "five-views") -> str:
     """Per task of a committed run's ``timings.json``: its seconds and peak resident memory."""
@@ -434,6 +452,8 @@ VALUES = {
     "speedup": _speedup,
     "malloc-trim": _malloc_trim,
     "graph": _graph,
+    "node": _node,
+    "node-work": _node_work,
     "graph-speedup": _graph_speedup,
     "graph-width": lambda s: str(_json("cluster", "piece-graph.json")["tasks"][0]["widths"][s]),
     "graph-overhead": _graph_overhead,
