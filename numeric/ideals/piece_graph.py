@@ -1,6 +1,6 @@
 """The catalogue's pieces as a task graph: one node per piece, run after the pieces one degree below it.
 
-A catalogue task ``(family, cameras, m, D)`` walks its multidegrees in order (:func:`catalogue.rows_of_task`), but
+A catalogue task ``(family, cameras, m, D)`` walks its multidegrees in order (:func:`~numeric.ideals.catalogue.rows_of_task`), but
 the piece of degree ``d`` needs only the pieces of degree ``d - e_v``: every generated span is
 ``J_d = sum_v x_v J_{d - e_v} + <G_d>`` and the lower span ``W_d = sum_v x_v I(V)_{d - e_v}``
 (:mod:`theory.ladder`), and the interpolation of ``I(V)_d`` needs none. So a task's pieces form a graph
@@ -33,7 +33,7 @@ Key = tuple  # (task, multidegree)
 
 def graph(tasks) -> dict[Key, list[Key]]:
     """Every computed piece of every task, each with the pieces it is built from, in an order that lists a node
-    after its predecessors (the tasks in turn, each in the order of :func:`catalogue.degrees_of`)."""
+    after its predecessors (the tasks in turn, each in the order of :func:`~numeric.ideals.catalogue.degrees_of`)."""
     out = {}
     for task in tasks:
         for d in ct.degrees_of(task):
@@ -48,7 +48,7 @@ def widths(task) -> dict[int, int]:
 
 
 def compute(key: Key, lower: dict) -> tuple[dict, dict]:
-    """One node: the step's output (:meth:`PieceWalk.step`, with ``"node"``: its seconds, those of the step alone
+    """One node: the step's output (:meth:`~numeric.ideals.catalogue.PieceWalk.step`, with ``"node"``: its seconds, those of the step alone
     as one walk would time it (None at total degree 1), the peak resident MB of this process while the step ran,
     and the bytes of its inputs' and of its state's arrays) and the state its successors receive."""
     task, d = key
@@ -79,7 +79,7 @@ def state_bytes(state: dict) -> int:
 
 
 def result(task, outputs: dict) -> dict:
-    """A task's result from its nodes' outputs (``{multidegree: output}``), as :func:`catalogue.run_task` gives
+    """A task's result from its nodes' outputs (``{multidegree: output}``), as :func:`~numeric.ideals.catalogue.run_task` gives
     it; ``"timing"`` sums the nodes' seconds and takes the largest peak, ``"piece_timings"`` is every node's."""
     steps = [outputs.get(d) or ct.empty_step(task, d) for d in ct.degrees_of(task)]
     out = ct.assemble(task, steps)
