@@ -58,4 +58,7 @@ def entry() -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         _leave(reported=True)
     sys.stdout.flush()
+    # the run is over: a SIGINT now must not end it with the default action, which Python restores for a Python
+    # handler during finalisation (the process would die of the signal after a complete run); ignored, it is not
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     sys.exit(code)
