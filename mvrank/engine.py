@@ -93,10 +93,11 @@ def run_graph(func, deps: dict, jobs: int, scheduler: str | None = None):
 def _pool_graph(func, deps: dict, jobs: int):
     """The graph on a fork pool of ``jobs`` processes (in this process for one), at most ``jobs`` nodes at a time,
     the states held here until their last user has started."""
-    users = {k: 0 for k in deps}
-    for ds in deps.values():
-        for d in ds:
-            users[d] += 1
+    dependents = {k: [] for k in deps}
+    for k, ds in deps.items():
+        for d in dict.fromkeys(ds):
+            dependents[d].append(k)
+    users = {k: len(us) for k, us in dependents.items()}   # nodes still to start that need k's state
     waiting = {k: len(set(ds)) for k, ds in deps.items()}
     order = {k: i for i, k in enumerate(deps)}
     ready = sorted((k for k, n in waiting.items() if n == 0), key=order.get)
@@ -119,10 +120,6 @@ def _pool_graph(func, deps: dict, jobs: int):
                 ready.append(u)
         ready.sort(key=order.get)
 
-    dependents = {k: [] for k in deps}
-    for k, ds in deps.items():
-        for d in dict.fromkeys(ds):
-            dependents[d].append(k)
     if jobs == 1:
         while ready:
             k = ready.pop(0)
