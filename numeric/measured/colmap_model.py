@@ -88,7 +88,13 @@ def read_colmap(folder, max_bytes: int | None = None) -> Dataset:
         raise DatasetError(f"{folder}: a COLMAP model needs cameras, images and points3D, all .bin or all .txt "
                            f"(found {', '.join(have) or 'none'})")
     _check_files(folder, ext, L.MODEL_MAX_BYTES if max_bytes is None else max_bytes)
-    r = _reconstruction(folder, ext)
+    return from_reconstruction(_reconstruction(folder, ext), folder.name, str(folder), ext)
+
+
+def from_reconstruction(r, name: str = "reconstruction", source: str = "", ext: str = "bin") -> Dataset:
+    """A ``pycolmap.Reconstruction`` (read or built in memory) as a :class:`~numeric.measured.dataset.Dataset`
+    (module docstring; ``ext``: the format a filtered copy is written in)."""
+    folder = source or name
     notes = []
     iids = sorted(int(i) for i in r.images)
     posed = [i for i in iids if r.images[i].has_pose]
@@ -169,7 +175,7 @@ def read_colmap(folder, max_bytes: int | None = None) -> Dataset:
     bad = np.flatnonzero(~np.isfinite(X).all(axis=1))
     if len(bad):
         raise DatasetError(f"{folder}: point {int(ids[bad[0]])} is not finite")
-    return Dataset(folder.name, str(folder), "colmap", cams, corners, [np.zeros((0, 4)) for _ in cams], tracks,
+    return Dataset(name, source, "colmap", cams, corners, [np.zeros((0, 4)) for _ in cams], tracks,
                    np.zeros((0, m), dtype=np.int32), X, None, notes, point_ids=ids, rays=ray_x, ray_jacobians=ray_J,
                    origin={"format": ext, "image_ids": posed, "point2D_idx": idx2d})
 

@@ -107,17 +107,12 @@ def orthonormal_complement(a: np.ndarray) -> np.ndarray:
     return np.stack([e1, e2], -1)
 
 
-def first_order_chi2(M: np.ndarray, dM: np.ndarray, rank: int, kernel: np.ndarray | None = None,
-                     offset: np.ndarray | None = None, correction: bool = False):
-    """``f^T (J_E J_E^T)^+ f`` with ``f = vec(E)`` and ``E = U_o^T M V_o`` (module docstring), batched.
+def linearised(M: np.ndarray, dM: np.ndarray, rank: int, kernel: np.ndarray | None = None):
+    """``(f, J_E)``: ``f = vec(E)``, ``E = U_o^T M V_o`` (module docstring), and ``J_E = d f / d(noise)``, batched.
 
     ``M`` ``(N, a, b)``, ``dM`` ``(N, a, b, q)`` its derivative with respect to the ``q`` noise coordinates (unit
     variance each), ``kernel`` ``(N, b)`` an exact kernel vector of ``M`` for every value of the noise (removed
-    before the decomposition, so it adds no spurious entries). With ``offset = n_0 - n`` (``M`` evaluated at
-    corrected measurements ``n``, the data being ``n_0``) the residual is the linearisation at ``n`` evaluated at
-    the data, ``f = vec(E) + J_E offset``. With ``correction`` the function also returns ``n_next - n_0 = -J_E^T
-    (J_E J_E^T)^+ f``, the correction of the data onto the linearised constraint (the next ``n``).
-    """
+    before the decomposition, so it adds no spurious entries)."""
     if kernel is not None:
         k = kernel / np.linalg.norm(kernel, axis=-1, keepdims=True)
         Q = np.linalg.svd(k[:, :, None])[0][:, :, 1:]
@@ -127,6 +122,19 @@ def first_order_chi2(M: np.ndarray, dM: np.ndarray, rank: int, kernel: np.ndarra
     n = M.shape[0]
     E = (np.swapaxes(Uo, 1, 2) @ M @ Vo).reshape(n, -1)
     J = np.einsum("nai,nabq,nbj->nijq", Uo, dM, Vo, optimize=True).reshape(n, E.shape[1], -1)
+    return E, J
+
+
+def first_order_chi2(M: np.ndarray, dM: np.ndarray, rank: int, kernel: np.ndarray | None = None,
+                     offset: np.ndarray | None = None, correction: bool = False):
+    """``f^T (J_E J_E^T)^+ f`` with ``(f, J_E)`` of :func:`linearised`, batched.
+
+    With ``offset = n_0 - n`` (``M`` evaluated at corrected measurements ``n``, the data being ``n_0``) the residual
+    is the linearisation at ``n`` evaluated at the data, ``f = vec(E) + J_E offset``. With ``correction`` the
+    function also returns ``n_next - n_0 = -J_E^T (J_E J_E^T)^+ f``, the correction of the data onto the linearised
+    constraint (the next ``n``).
+    """
+    E, J = linearised(M, dM, rank, kernel)
     if offset is not None:
         E = E + (J @ offset[..., None])[..., 0]
     Cp = np.linalg.pinv(J @ np.swapaxes(J, 1, 2), rcond=1e-12, hermitian=True)
@@ -197,8 +205,10 @@ def point_view_residuals(u, V: TrackViews) -> np.ndarray:
     return np.concatenate([np.full((n, 1), np.inf), np.where(np.isfinite(e), e, np.inf)], axis=1)
 
 
-def rank_points_generic(u, V: TrackViews) -> tuple[np.ndarray, int]:
-    """The same statistic as :func:`rank_points` through the general :func:`first_order_chi2` (a cross-check)."""
+def point_linearisation(u, V: TrackViews) -> tuple[np.ndarray, np.ndarray]:
+    """``M`` of point tracks as ``(N, 2(k-1), 2)`` and its full derivative ``(N, 2(k-1), 2, 2k)`` with respect to
+    every pixel coordinate (view ``i``'s two coordinates the columns ``2i, 2i + 1``): the input of
+    :func:`first_order_chi2` and :func:`linearised`."""
     n, k = u.shape[:2]
     M, d_own, d_ref = _point_system(u, V)
     dM = np.zeros((n, k - 1, 2, 2, 2 * k))
@@ -206,7 +216,13 @@ def rank_points_generic(u, V: TrackViews) -> tuple[np.ndarray, int]:
         for c in range(2):
             dM[:, i - 1, c, :, 2 * i + c] = d_own[:, i - 1, c]
     dM[..., :2] = d_ref
-    return first_order_chi2(M.reshape(n, -1, 2), dM.reshape(n, 2 * (k - 1), 2, 2 * k), 1), 2 * k - 3
+    return M.reshape(n, -1, 2), dM.reshape(n, 2 * (k - 1), 2, 2 * k)
+
+
+def rank_points_generic(u, V: TrackViews) -> tuple[np.ndarray, int]:
+    """The same statistic as :func:`rank_points` through the general :func:`first_order_chi2` (a cross-check)."""
+    k = u.shape[1]
+    return first_order_chi2(*point_linearisation(u, V), 1), 2 * k - 3
 
 
 def unit_line(s: np.ndarray):
