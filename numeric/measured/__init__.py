@@ -8,6 +8,12 @@
 * :mod:`numeric.measured.mv_rows`, :mod:`numeric.measured.track_scores` -- the rows of M (50) over many tracks
   and the per-track tests (first-order chi^2, gold standard, Sampson);
 * :mod:`numeric.measured.track_check` -- ``mvrank check DATASET``: every track decided, the suspect view;
+* :mod:`numeric.measured.snooping`, :mod:`numeric.measured.residual_mixture`, :mod:`numeric.measured.observation_check`
+  -- the test of one observation (the w-test of the linearised rank condition, its Bonferroni bound per track),
+  a scale mixture fitted to real residuals, and every observation of a dataset tested under them;
+* :mod:`numeric.measured.planting`, :mod:`numeric.measured.anchors` -- bad observations planted in a real COLMAP
+  model, and the reprojection filters COLMAP users run (re-fitted; after pycolmap's bundle adjustment), for
+  ``tools/bench_verification.py``;
 * :mod:`numeric.measured.transfer` -- a feature predicted in a held-out view (the rank condition's transfer);
 * :mod:`numeric.measured.mismatch`, :mod:`numeric.measured.benchmark` -- planted mismatches and the
   ``mvrank benchmark`` report;
