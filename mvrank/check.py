@@ -60,7 +60,7 @@ def _check_dataset(args, path: Path) -> int:
     results, not errors), 1 with ``--fail-on-flag`` when any track is flagged, 2 for bad input."""
     from numeric.measured.dataset import DatasetError
     from numeric.measured.readers import read_dataset
-    from numeric.measured.track_check import check_dataset, render
+    from numeric.measured.track_check import render
     from .output import strict_json
     if args.tol is not None:
         raise UsageError("--tol is for a single scene; a dataset is decided by the noise model (--sigma-px, "
@@ -69,13 +69,17 @@ def _check_dataset(args, path: Path) -> int:
         out = Path(args.write_filtered)
         if out.exists() and (not out.is_dir() or any(out.iterdir())):
             raise UsageError(f"--write-filtered {out}: exists and is not an empty directory")
+    noise_from = _noise_from(args)
     t0 = time.perf_counter()
     try:
         ds = read_dataset(path, args.max_model_bytes)
     except DatasetError as e:
         raise UsageError(str(e)) from None
+    if noise_from is not None and len(noise_from["image_scales"]) != ds.m:
+        raise UsageError(f"--noise-from {args.noise_from}: its noise model has {len(noise_from['image_scales'])} "
+                         f"image levels, the dataset {ds.m} views")
     t_read = time.perf_counter() - t0
-    res = check_dataset(ds, args.sigma_px, args.false_alarm, args.noise)
+    res = _run_check(ds, args.sigma_px, args.false_alarm, args.noise, args.test, noise_from)
     res["summary"]["seconds"] = time.perf_counter() - t0
     res["summary"]["read_seconds"] = t_read
     if args.write_filtered is not None:
@@ -90,10 +94,49 @@ def _check_dataset(args, path: Path) -> int:
         text = render(res, args.top)
         if "filtered" in res:
             f = res["filtered"]
-            text += (f"wrote {f['path']}: the dataset without {f['observations']} observation(s) and "
-                     f"{f['tracks']} track(s) the check rejects\n")
+            text += (f"wrote {f['path']}: the dataset without {f['observations']} observation(s) the check "
+                     f"rejects: {f['single']} alone and {f['in_tracks']} in the {f['tracks']} track(s) it drops "
+                     "whole\n")
         sys.stdout.write(text)
     return 1 if args.fail_on_flag and _flagged(res) else 0
+
+
+def _run_check(ds, sigma_px, false_alarm, noise, test, noise_from) -> dict:
+    """One dataset by the test ``--test`` names."""
+    if test == "observation":
+        from numeric.measured.observation_check import check
+        return check(ds, false_alarm, noise_from, sigma_px, noise)
+    from numeric.measured.track_check import check_dataset
+    return check_dataset(ds, sigma_px, false_alarm, noise)
+
+
+def _noise_from(args) -> dict | None:
+    """The noise model an earlier ``mvrank check --json`` recorded (``summary.points.noise_model``), or None."""
+    import json
+    if getattr(args, "noise_from", None) is None:
+        return None
+    if args.test != "observation":
+        raise UsageError("--noise-from reuses the noise model of the test of one observation: give --test observation")
+    try:
+        doc = json.loads(Path(args.noise_from).read_text(encoding="utf-8"))
+        nm = doc["summary"]["points"]["noise_model"]
+        nm = {"sigma_px": float(nm["sigma_px"]), "image_scales": [float(x) for x in nm["image_scales"]],
+              "mixture": {"weights": [float(x) for x in nm["mixture"]["weights"]],
+                          "scales": [float(x) for x in nm["mixture"]["scales"]],
+                          "fit_below": nm["mixture"].get("fit_below")}}
+    except FileNotFoundError:
+        raise UsageError(f"--noise-from {args.noise_from}: no such file") from None
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        raise UsageError(f"--noise-from {args.noise_from}: cannot read it as JSON ({e.__class__.__name__})") from None
+    except (KeyError, TypeError):
+        raise UsageError(f"--noise-from {args.noise_from}: not the --json output of 'mvrank check --test "
+                         "observation' (no summary.points.noise_model)") from None
+    ok = (nm["sigma_px"] > 0 and all(x > 0 for x in nm["image_scales"]) and nm["mixture"]["weights"]
+          and len(nm["mixture"]["weights"]) == len(nm["mixture"]["scales"])
+          and all(x > 0 for x in nm["mixture"]["weights"] + nm["mixture"]["scales"]))
+    if not ok or not all(math.isfinite(x) for x in [nm["sigma_px"]] + nm["image_scales"]):
+        raise UsageError(f"--noise-from {args.noise_from}: its noise model is not positive and finite")
+    return nm
 
 
 def _flagged(res: dict) -> int:
@@ -102,10 +145,13 @@ def _flagged(res: dict) -> int:
 
 def _dataset_doc(res: dict) -> dict:
     """A dataset's result as ``--json`` writes it."""
-    keys = ("kind", "id", "row", "views", "images", "score", "chi2", "dof", "consistent", "suspect_view",
-            "suspect_image", "consistent_without_suspect")
+    from numeric.measured.observation_check import OBSERVATION_FIELDS
+    keys = ("kind", "id", "row", "views", "images", "score", "p", "chi2", "dof", "consistent", "suspect_view",
+            "suspect_image", "consistent_without_suspect") + OBSERVATION_FIELDS
     doc = {"summary": res["summary"], "false_alarm": res["false_alarm"], "notes": res["notes"],
-           "images": res["images"], "tracks": [{k: t[k] for k in keys} for t in res["tracks"]]}
+           "images": res["images"], "tracks": [{k: t[k] for k in keys if k in t} for t in res["tracks"]]}
+    if res.get("test") == "observation":
+        doc["test"] = "observation"
     if "filtered" in res:
         doc["filtered"] = res["filtered"]
     return doc
@@ -115,15 +161,14 @@ def _checked(item: tuple) -> tuple[str, object]:
     """One dataset of ``mvrank check DIR DIR ...`` in a worker: ``("ok", result)`` or ``("error", one line)``."""
     from numeric.measured.dataset import DatasetError
     from numeric.measured.readers import read_dataset
-    from numeric.measured.track_check import check_dataset
-    path, sigma_px, false_alarm, noise, max_bytes = item
+    path, sigma_px, false_alarm, noise, max_bytes, test = item
     t0 = time.perf_counter()
     try:
         ds = read_dataset(Path(path), max_bytes)
     except DatasetError as e:
         return "error", str(e)
     t_read = time.perf_counter() - t0
-    res = check_dataset(ds, sigma_px, false_alarm, noise)
+    res = _run_check(ds, sigma_px, false_alarm, noise, test, None)
     res["summary"]["seconds"] = time.perf_counter() - t0
     res["summary"]["read_seconds"] = t_read
     return "ok", res
@@ -155,7 +200,9 @@ def _check_datasets(args, paths: list[Path]) -> int:
                          "--false-alarm)")
     if args.write_filtered is not None:
         raise UsageError("--write-filtered writes one dataset: give one dataset directory")
-    items = [(str(p), args.sigma_px, args.false_alarm, args.noise, args.max_model_bytes) for p in paths]
+    if getattr(args, "noise_from", None) is not None:
+        raise UsageError("--noise-from is the noise model of one dataset: give one dataset directory")
+    items = [(str(p), args.sigma_px, args.false_alarm, args.noise, args.max_model_bytes, args.test) for p in paths]
     progress(f"checking {len(items)} datasets on {describe(args.jobs, args.scheduler)}")
     results = {}
     for done, (item, (status, res)) in enumerate(run_tasks(_checked, items, min(args.jobs, len(items)),

@@ -99,6 +99,15 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--noise", choices=("uniform", "image"), default="uniform", help="datasets: the noise model: one "
                    "sigma per kind (uniform, default), or a relative sigma fitted per image and kind, segments' end "
                    "points also scaled by sqrt(median length / length) (image; docs/realdata/noise-models.md)")
+    c.add_argument("--test", choices=("track", "observation"), default="track", help="datasets: how point tracks "
+                   "are decided: the whole track's chi-square test of the rank condition (track, default), or the "
+                   "test of one observation, each observation's w-test against the Bonferroni bound over the track "
+                   "under a noise level per image and a scale mixture fitted to the residuals, with each "
+                   "observation's IMAGE_ID, POINT2D_IDX, residual, statistic and p-value in --json "
+                   "(observation; docs/realdata/verification.md measures both)")
+    c.add_argument("--noise-from", metavar="JSON", help="datasets, with --test observation: reuse the noise model "
+                   "(sigma, image levels, mixture) that an earlier 'mvrank check --json' recorded, instead of "
+                   "fitting one (to re-check a filtered model at the noise model of the first run)")
     c.add_argument("--write-filtered", metavar="DIR", help="datasets: write the dataset without what the check "
                    "rejects (a flagged track's suspect observation where leaving it out makes the track consistent, "
                    "the whole track otherwise) to the new directory DIR, in the input's format")

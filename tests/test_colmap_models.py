@@ -363,8 +363,11 @@ def test_write_filtered_of_a_vgg_sequence_keeps_its_layout_and_drops_what_was_re
     gone = {(t["kind"], t["id"]) for t in doc["tracks"] if not t["consistent"] and not t["consistent_without_suspect"]}
     dropped = {(t["kind"], t["id"], t["suspect_view"]) for t in doc["tracks"]
                if not t["consistent"] and t["consistent_without_suspect"]}
-    f = doc["filtered"]
-    assert f["tracks"] == len(gone) and f["observations"] == len(dropped)
+    f = doc["filtered"]                                  # every removed observation counted, whole tracks' included
+    before = int((ds.point_tracks >= 0).sum() + (ds.line_tracks >= 0).sum())
+    after = int((back.point_tracks >= 0).sum() + (back.line_tracks >= 0).sum())
+    assert f["observations"] == before - after == f["single"] + f["in_tracks"]
+    assert f["tracks"] >= len(gone) and f["single"] <= len(dropped)
     for kind, tracks, kept in (("point", ds.point_tracks, back.point_tracks), ("line", ds.line_tracks, back.line_tracks)):
         want = tracks.copy()
         for k, i, v in dropped:

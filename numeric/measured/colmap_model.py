@@ -197,16 +197,19 @@ def _atomic_dir(out: Path, fill) -> None:
         staging.done(tmp)
 
 
-def write_filtered(ds: Dataset, drop_observations, drop_tracks, out) -> None:
+def write_filtered(ds: Dataset, drop_observations, drop_tracks, out) -> dict:
     """The model ``ds`` was read from without the observations ``(row, view)`` and the tracks ``row`` given, in
     its own format (binary or text), to the new directory ``out``. COLMAP deletes a point whose track falls
-    below 2 observations."""
+    below 2 observations, so such a point is dropped whole. Returns the counts of the model's observations
+    removed: ``single`` (alone), ``in_tracks`` (every observation of the ``tracks`` points dropped whole, those the
+    dataset skipped included)."""
     if ds.layout != "colmap" or ds.origin is None:
         raise DatasetError(f"{ds.source}: not read from a COLMAP model")
     ext = ds.origin["format"]
     r = _reconstruction(Path(ds.source), ext)
     iids, idx2d = ds.origin["image_ids"], ds.origin["point2D_idx"]
     gone = {int(ds.point_ids[t]) for t in drop_tracks}
+    single = 0
     for t, v in drop_observations:
         pid = int(ds.point_ids[t])
         if pid in gone or not r.exists_point3D(pid):
@@ -215,10 +218,14 @@ def write_filtered(ds: Dataset, drop_observations, drop_tracks, out) -> None:
             gone.add(pid)
             continue
         r.delete_observation(int(iids[v]), int(idx2d[v][ds.point_tracks[t, v]]))
+        single += 1
+    in_tracks = 0
     for pid in gone:
         if r.exists_point3D(pid):
+            in_tracks += r.points3D[pid].track.length()
             r.delete_point3D(pid)
     _atomic_dir(out, lambda d: (r.write_binary if ext == "bin" else r.write_text)(str(d)))
+    return {"single": single, "in_tracks": in_tracks, "tracks": len(gone)}
 
 
 def write_colmap(ds: Dataset, folder, binary: bool = False) -> None:

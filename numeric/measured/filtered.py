@@ -65,16 +65,28 @@ def _write_vgg(ds: Dataset, res: dict, out: Path) -> None:
 
 
 def write_filtered(ds: Dataset, res: dict, out) -> dict:
-    """Write ``ds`` without the check's rejections to the new directory ``out``; returns what was removed."""
+    """Write ``ds`` without the check's rejections to the new directory ``out``; returns what was removed: every
+    observation (``observations``), of them ``single`` alone and ``in_tracks`` inside the ``tracks`` dropped whole
+    (a track left in fewer than 2 views included)."""
     out = Path(out)
-    obs, whole = rejections(res, "point")
-    counts = {"observations": len(obs), "tracks": len(whole)}
     if ds.layout == "colmap":
-        write_filtered_colmap(ds, obs, whole, out)
+        obs, whole = rejections(res, "point")
+        c = write_filtered_colmap(ds, obs, whole, out)
     elif ds.layout == "vgg":
-        lo, lw = rejections(res, "line")
-        counts = {"observations": len(obs) + len(lo), "tracks": len(whole) + len(lw)}
+        c = {"single": 0, "in_tracks": 0, "tracks": 0}
+        for kind in ("point", "line"):
+            tracks = ds.point_tracks if kind == "point" else ds.line_tracks
+            obs, whole = rejections(res, kind)
+            left = tracks.copy()
+            for r, v in obs:
+                left[r, v] = -1
+            gone = np.zeros(len(tracks), bool)
+            gone[whole] = True
+            gone |= (left >= 0).sum(axis=1) < 2
+            c["single"] += sum(1 for r, _ in obs if not gone[r])
+            c["in_tracks"] += int((tracks[gone] >= 0).sum())
+            c["tracks"] += int(gone.sum())
         _write_vgg(ds, res, out)
     else:
         raise DatasetError(f"{ds.source}: a {ds.layout} dataset cannot be written back")
-    return counts
+    return {"observations": c["single"] + c["in_tracks"], **c}

@@ -55,7 +55,8 @@ class ScaleMixture:
                     t = np.log(p) + np.log(gammaincc(np.maximum(d, 1) / 2, z / (2 * s)))
             terms.append(t)
         m = np.max(terms, axis=0)
-        tot = m + np.log(np.sum([np.exp(t - m) for t in terms], axis=0))
+        with np.errstate(invalid="ignore"):
+            tot = m + np.log(np.sum([np.exp(t - m) for t in terms], axis=0))
         return np.where(d > 0, np.where(np.isfinite(m), tot, -np.inf), out)
 
     def to_json(self) -> dict:

@@ -41,36 +41,74 @@ RANK_TOL = 1e-6     # an eigenvalue of Pi_oo (in [0, 1]) below this is a directi
 
 def _block_test(delta: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``delta_o^T P^+ delta_o`` and ``rank P`` of symmetric positive semi-definite blocks ``P`` ``(..., d, d)``
-    with eigenvalues in ``[0, 1]`` (``RANK_TOL`` decides the rank)."""
-    lam, Q = np.linalg.eigh(P)
+    with eigenvalues in ``[0, 1]`` (``RANK_TOL`` decides the rank; ``2 x 2`` blocks in closed form,
+    :func:`sym2_eig`)."""
+    lam, Q = sym2_eig(P) if P.shape[-1] == 2 else np.linalg.eigh(P)
     keep = lam > RANK_TOL
     proj = np.einsum("...ij,...i->...j", Q, delta)
     w = np.sum(np.where(keep, proj ** 2 / np.where(keep, lam, 1.0), 0.0), axis=-1)
     return w, keep.sum(axis=-1)
 
 
-def point_snooping(u: np.ndarray, V: TrackViews) -> tuple[np.ndarray, np.ndarray]:
-    """``(w, d)``, each ``(N, k)``: the w-test statistic (px^2) and its degrees of freedom of every observation of
-    point tracks ``u`` ``(N, k, 2)`` (module docstring), from the rank condition of ``M_p``.
+def sym2_eig(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (ascending, ``(..., 2)``) and eigenvectors (columns, ``(..., 2, 2)``) of symmetric ``2 x 2``
+    matrices ``[[a, b], [b, c]]`` in closed form: the rotation by ``theta = atan2(2b, a - c) / 2`` diagonalises
+    them, ``lambda = (a + c) / 2 -+ hypot((a - c) / 2, b)``."""
+    a, b, c = A[..., 0, 0], 0.5 * (A[..., 0, 1] + A[..., 1, 0]), A[..., 1, 1]
+    th = 0.5 * np.arctan2(2 * b, a - c)
+    co, si = np.cos(th), np.sin(th)
+    m, h = 0.5 * (a + c), np.hypot(0.5 * (a - c), b)
+    lam = np.stack([m - h, m + h], -1)
+    Q = np.stack([np.stack([-si, co], -1), np.stack([co, si], -1)], -1)     # columns: small, large
+    return lam, Q
 
-    In the notation of :func:`numeric.measured.track_scores.rank_points` (``r = M v``, ``a = sigma_1 u_1``,
-    ``C = diag(D^2) + G G^T``): ``W = C^-1 - C^-1 a a^T C^-1 / (a^T C^-1 a)``, ``y = W r``. View ``i >= 1``
-    enters only its own two rows, with the diagonal ``D_i``: ``delta_i = -D_i y_i`` and
+
+POINT_PASSES = 2
+
+
+def point_snooping(u: np.ndarray, V: TrackViews, passes: int = POINT_PASSES) -> tuple[np.ndarray, np.ndarray]:
+    """``(w, d)``, each ``(N, k)``: the w-test statistic (px^2) and its degrees of freedom of every observation of
+    point tracks ``u`` ``(N, k, 2)`` (module docstring), from the rank condition of ``M_p`` (:func:`point_tests`)."""
+    w, d, _, _ = point_tests(u, V, passes)
+    return w, d
+
+
+def point_tests(u: np.ndarray, V: TrackViews, passes: int = POINT_PASSES):
+    """``(w, d, chi2, delta)``: the w-tests and their degrees of freedom ``(N, k)``, the track's statistic
+    ``chi^2 = |delta|^2`` ``(N,)`` and the correction ``delta`` ``(N, k, 2)`` of the pixels onto the rank condition
+    of ``M_p`` (px), linearised ``passes`` times.
+
+    Pass 1 linearises at the data; each further pass at the data corrected by the previous one, evaluated at the
+    data (``f = r + J (u - n)`` at the corrected pixels ``n``): the iterated Sampson correction (Kanatani,
+    "Statistical optimization for geometric computation", 1996), whose fixed point is the maximum-likelihood
+    correction, so ``|delta_o|`` is then the reprojection error of the triangulated point. ``passes = 1`` is the
+    first-order statistic of :func:`numeric.measured.track_scores.rank_points`.
+
+    One pass, in the notation of :func:`numeric.measured.track_scores.rank_points` (``r = M v``,
+    ``a = sigma_1 u_1``, ``C = diag(D^2) + G G^T``): ``W = C^-1 - C^-1 a a^T C^-1 / (a^T C^-1 a)``, ``y = W f``.
+    View ``i >= 1`` enters only its own two rows, with the diagonal ``D_i``: ``delta_i = -D_i y_i`` and
     ``Pi_ii = diag(D_i) W_ii diag(D_i)``; the reference enters every row through ``G``: ``delta_0 = -G^T y``,
     ``Pi_00 = G^T W G``. Every block needs only ``C^-1``'s ``2 x 2`` diagonal blocks (Woodbury), so the cost is
     linear in ``k``."""
+    cur = u
+    for p in range(passes):
+        w, d, chi2, delta = _point_pass(cur, None if p == 0 else u - cur, V)
+        cur = u + delta
+    return w, d, chi2, delta
+
+
+def _point_pass(u: np.ndarray, offset, V: TrackViews):
+    """One pass of :func:`point_tests` linearised at pixels ``u``, evaluated at ``u + offset``."""
     n, k = u.shape[:2]
-    if k == 2:
-        from numeric.measured.track_scores import rank_points
-        c, _ = rank_points(u, V)
-        return np.repeat(c[:, None], 2, axis=1), np.ones((n, 2), int)
     M, d_own, d_ref = _point_system(u, V)
     Mf = M.reshape(n, -1, 2)
-    _, Wv = np.linalg.eigh(np.swapaxes(Mf, 1, 2) @ Mf)
+    _, Wv = sym2_eig(np.swapaxes(Mf, 1, 2) @ Mf)
     v, vp = Wv[:, :, 0:1], Wv[:, :, 1:2]
     r, a = (Mf @ v)[..., 0], (Mf @ vp)[..., 0]
     D = (d_own.reshape(n, -1, 2) @ v)[..., 0]                            # (n, 2(k-1))
     G = np.einsum("nicbq,nb->nicq", d_ref, v[..., 0]).reshape(n, -1, 2)  # (n, 2(k-1), 2)
+    if offset is not None:                                               # f = r + J offset
+        r = r + D * offset[:, 1:].reshape(n, -1) + (G @ offset[:, 0, :, None])[..., 0]
     W0 = 1.0 / D ** 2
     WG = W0[..., None] * G
     S = np.eye(2) + np.swapaxes(G, 1, 2) @ WG
@@ -81,7 +119,8 @@ def point_snooping(u: np.ndarray, V: TrackViews) -> tuple[np.ndarray, np.ndarray
     Ca = cinv(a[..., None])[..., 0]
     aCa = np.einsum("np,np->n", a, Ca)
     y = cinv(r[..., None])[..., 0]
-    y = y - Ca * (np.einsum("np,np->n", Ca, r) / aCa)[:, None]           # W r
+    y = y - Ca * (np.einsum("np,np->n", Ca, r) / aCa)[:, None]           # W f
+    chi2 = np.einsum("np,np->n", r, y)
     # view i >= 1: W's 2 x 2 diagonal blocks
     WGi = WG.reshape(n, k - 1, 2, 2)
     Cii = W0.reshape(n, k - 1, 2)[..., :, None] * np.eye(2) - WGi @ Sinv[:, None] @ np.swapaxes(WGi, -1, -2)
@@ -97,7 +136,8 @@ def point_snooping(u: np.ndarray, V: TrackViews) -> tuple[np.ndarray, np.ndarray
     delta_ref = -(np.swapaxes(G, 1, 2) @ y[..., None])[..., 0]
     w_own, d_o = _block_test(delta_own, P_own)
     w_ref, d_r = _block_test(delta_ref, P_ref)
-    return np.concatenate([w_ref[:, None], w_own], 1), np.concatenate([d_r[:, None], d_o], 1)
+    return (np.concatenate([w_ref[:, None], w_own], 1), np.concatenate([d_r[:, None], d_o], 1), chi2,
+            np.concatenate([delta_ref[:, None], delta_own], 1))
 
 
 def dense_snooping(f: np.ndarray, J: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -174,18 +174,38 @@ def reweighted(ds: Dataset, kind: str, gs: list[Group], noise: str) -> tuple[lis
 
 
 def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEFAULT_FALSE_ALARM,
-                  noise: str = "uniform") -> dict:
+                  noise: str = "uniform", points: tuple | None = None) -> dict:
     """Every track's score, verdict and suspect view; the summary per kind and per image (module docstring).
 
     Each track record names the dataset's own identities: ``id`` (COLMAP: POINT3D_ID; VGG: the match file's row,
     as ``row``) and ``images`` (image names, parallel to ``views``). ``chi2`` is normalised by ``sigma^2`` (a
-    chi-square value with ``dof`` degrees of freedom under the noise model), ``score`` is in pixels."""
+    chi-square value with ``dof`` degrees of freedom under the noise model), ``score`` is in pixels.
+
+    ``points``: the point tracks already decided by another test, as ``(records, summary, per-track (views,
+    flagged, suspect view))`` (:func:`numeric.measured.observation_check.point_records`, the test of one
+    observation: ``score`` is ``-log10 p``, each record carries its observations, the summary the noise model);
+    line tracks keep the whole-track test."""
     t0 = time.perf_counter()
     tracks, summary = [], {}
     per_image = {"observations": np.zeros(ds.m, int), "flagged": np.zeros(ds.m, int), "suspect": np.zeros(ds.m, int)}
     norm_at = [[] for _ in range(ds.m)]
     names = [ds.image_name(v) for v in range(ds.m)]
+    image_sigma = None
+    test = "track" if points is None else points[1]["test"]
+    if points is not None:
+        recs, summary["points"], per_track = points
+        tracks += recs
+        for vs, bad, s_ in per_track:
+            per_image["observations"][vs] += 1
+            if bad:
+                per_image["flagged"][vs] += 1
+            if s_ is not None:
+                per_image["suspect"][s_] += 1
+        nm = summary["points"]["noise_model"]
+        image_sigma = [nm["sigma_px"] * x for x in nm["image_scales"]]
     for kind in ("point", "line"):
+        if kind == "point" and points is not None:
+            continue
         total = len(ds.point_tracks if kind == "point" else ds.line_tracks)
         gs, scales = reweighted(ds, kind, groups(ds, kind), noise)
         stats = [statistic(kind, g.meas, g.V, refine_above=np.inf) for g in gs]     # reference 0 only
@@ -234,8 +254,10 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
     tracks.sort(key=lambda r: (r["kind"] != "point", r["row"]))
     images = [{"view": v, "image": names[v], "observations": int(per_image["observations"][v]),
                "flagged": int(per_image["flagged"][v]), "suspect": int(per_image["suspect"][v]),
-               "sigma_px": float(np.sqrt(np.median(norm_at[v]))) if norm_at[v] else None} for v in range(ds.m)]
+               "sigma_px": (image_sigma[v] if image_sigma is not None else
+                            float(np.sqrt(np.median(norm_at[v]))) if norm_at[v] else None)} for v in range(ds.m)]
     return {"dataset": ds.name, "source": ds.source, "views": ds.m, "false_alarm": alpha, "noise": noise,
+            "test": test,
             "summary": {"sigma_px": sigma_px, **summary, "seconds": time.perf_counter() - t0},
             "notes": list(ds.notes), "images": images, "tracks": tracks}
 
@@ -256,9 +278,12 @@ HIGH_SHARE = 5          # a flagged share this many times the false-alarm rate i
 
 
 def worst(res: dict, n: int = 10) -> list[dict]:
-    """The flagged tracks with the largest score (the RMS pixel residual printed), infinite first."""
+    """The flagged tracks with the largest score (the RMS pixel residual printed), infinite first; under the test
+    of one observation the points first (their score is ``-log10 p``, not pixels)."""
     flagged = [t for t in res["tracks"] if not t["consistent"]]
-    return sorted(flagged, key=lambda t: (-np.inf if t["score"] is None else -t["score"], t["kind"], t["row"]))[:n]
+    first = (lambda t: t["kind"] != "point") if res.get("test") == "observation" else (lambda t: 0)
+    return sorted(flagged, key=lambda t: (first(t), -np.inf if t["score"] is None else -t["score"], t["kind"],
+                                          t["row"]))[:n]
 
 
 def _suspect_text(t: dict) -> str:
@@ -274,8 +299,12 @@ def _suspect_text(t: dict) -> str:
 def render(res: dict, top: int = 10) -> str:
     s = res["summary"]
     alpha = res["false_alarm"]
+    observation = res.get("test") == "observation"
     out = [f"{res['dataset']}: {res['views']} views; false-alarm rate {alpha:g} per track "
-           f"(chi-square test of the rank condition under Gaussian pixel noise)"]
+           + ("(points: the test of one observation, the largest w-test of the rank condition over the track "
+              "against the Bonferroni bound, under a noise level per image and a scale mixture fitted to the "
+              "residuals; lines: chi-square test of the rank condition)" if observation else
+              "(chi-square test of the rank condition under Gaussian pixel noise)")]
     out += [f"note: {n}" for n in res["notes"]]
     high = []
     for kind in ("points", "lines"):
@@ -294,6 +323,13 @@ def render(res: dict, top: int = 10) -> str:
         out.append(f"sigma per image (points; robust, from the tracks each image is in): median "
                    f"{np.median(sig_img):.3g} px, from {min(sig_img):.3g} to {max(sig_img):.3g} px over "
                    f"{len(sig_img)} images")
+    if observation:
+        mix = s["points"]["noise_model"]["mixture"]
+        out.append("noise model (points): w / sigma^2 ~ " + " + ".join(
+            f"{p:.3g} x {sc:.3g} chi^2" for p, sc in zip(mix["weights"], mix["scales"]))
+            + (f" (fitted below {mix['fit_below']:.3g})" if mix["fit_below"] is not None else "")
+            + f", sigma {s['points']['noise_model']['sigma_px']:.3g} px times each image's level")
+        high = [(kind, share) for kind, share in high if kind != "points"]
     for kind, share in high:
         out.append(f"warning: {100 * share:.1f} % of the {kind} are flagged at a nominal {100 * alpha:g} %: the "
                    "residuals have a heavier tail than one Gaussian sigma (the median estimate) allows: noise that "
@@ -306,10 +342,13 @@ def render(res: dict, top: int = 10) -> str:
     out.append(f"checked in {s['seconds']:.2f} s")
     w = worst(res, top)
     if w:
-        out.append(f"the {len(w)} flagged tracks with the largest score (score = RMS pixel residual left by the rank "
-                   "condition; id = the dataset's point id or match-file row):")
+        out.append(f"the {len(w)} flagged tracks with the largest score (score = "
+                   + ("-log10 p of the track's test for points, " if observation else "")
+                   + "RMS pixel residual left by the rank condition" + (" for lines" if observation else "")
+                   + "; id = the dataset's point id or match-file row):")
         for t in w:
-            score = "inf" if t["score"] is None else f"{t['score']:.3g} px"
+            unit = "" if observation and t["kind"] == "point" else " px"
+            score = "inf" if t["score"] is None else f"{t['score']:.3g}{unit}"
             out.append(f"  {t['kind']} {t['id']}: {len(t['views'])} images, score {score}; suspect "
                        + _suspect_text(t))
     return "\n".join(out) + "\n"
