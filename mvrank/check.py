@@ -21,10 +21,13 @@ def _check_noise_options(args) -> None:
 
 def cmd_check(args) -> int:
     from .output import strict_json
+    from numeric.measured.readers import project_models
     scenes = args.scene if isinstance(args.scene, list) else [args.scene]
     _check_noise_options(args)
-    if len(scenes) > 1:
-        return _check_datasets(args, [Path(s) for s in scenes])
+    expanded = [m for s in scenes for m in (project_models(s) or [Path(s)])]   # a project: each of its models
+    if len(expanded) > 1:
+        return _check_datasets(args, expanded)
+    scenes = [str(expanded[0])]
     args.scene = scenes[0]
     path = Path(args.scene)
     if path.is_dir():
@@ -176,23 +179,24 @@ def _checked(item: tuple) -> tuple[str, object]:
 
 def _check_datasets(args, paths: list[Path]) -> int:
     """``mvrank check DIR DIR ...``: each dataset a task on the engine ``--jobs`` / ``--scheduler`` name; the
-    reports in the order given, written once every dataset is checked (a dataset that cannot be read: one line,
-    status 2, nothing written). Exit status as for one dataset, over all of them."""
+    reports in the order given, written once every dataset is checked. A dataset that cannot be read (missing,
+    not a dataset, an unreadable model) is an entry with its error (and a line on standard error), the others are
+    reported, and the status is 2; a usage error (a dataset named twice, an option for one dataset) is one line
+    before any work. Otherwise the exit status is as for one dataset, over all of them."""
     from numeric.measured.track_check import render
 
     from .engine import describe, run_tasks
     from .output import strict_json
     from numeric.measured.dataset import DatasetError
     from numeric.measured.readers import dataset_layout
-    bad = [p for p in paths if not p.is_dir()]
-    if bad:
-        raise UsageError(f"{bad[0]}: with more than one SCENE each must be a dataset directory" +
-                         ("" if bad[0].exists() else " (no such directory)"))
-    try:
-        for p in paths:                 # each one's layout before any work: a wrong folder is one line
+    failed = {}
+    for p in paths:                     # each one's layout before any work: a wrong folder is its error entry
+        try:
+            if p.exists() and not p.is_dir():
+                raise DatasetError(f"{p}: with more than one SCENE each must be a dataset directory")
             dataset_layout(p)
-    except DatasetError as e:
-        raise UsageError(str(e)) from None
+        except DatasetError as e:
+            failed[str(p)] = str(e) if p.exists() else f"{p}: no such directory"
     if len(set(p.resolve() for p in paths)) < len(paths):
         raise UsageError("a dataset is named twice")
     if args.tol is not None:
@@ -202,22 +206,34 @@ def _check_datasets(args, paths: list[Path]) -> int:
         raise UsageError("--write-filtered writes one dataset: give one dataset directory")
     if getattr(args, "noise_from", None) is not None:
         raise UsageError("--noise-from is the noise model of one dataset: give one dataset directory")
-    items = [(str(p), args.sigma_px, args.false_alarm, args.noise, args.max_model_bytes, args.test) for p in paths]
-    progress(f"checking {len(items)} datasets on {describe(args.jobs, args.scheduler)}")
+    items = [(str(p), args.sigma_px, args.false_alarm, args.noise, args.max_model_bytes, args.test) for p in paths
+             if str(p) not in failed]
+    progress(f"checking {len(items)} datasets on {describe(args.jobs, args.scheduler)}"
+             + (f" ({len(failed)} not readable)" if failed else ""))
     results = {}
-    for done, (item, (status, res)) in enumerate(run_tasks(_checked, items, min(args.jobs, len(items)),
-                                                           args.scheduler), start=1):
-        if status == "error":
-            raise UsageError(res)
-        results[item[0]] = res
-        progress(f"[{done}/{len(items)}] {item[0]}: {res['summary']['points']['tracks']} point and "
-                 f"{res['summary']['lines']['tracks']} line tracks, {_flagged(res)} flagged")
-    ordered = [(str(p), results[str(p)]) for p in paths]
+    if items:
+        for done, (item, (status, res)) in enumerate(run_tasks(_checked, items, min(args.jobs, len(items)),
+                                                               args.scheduler), start=1):
+            if status == "error":
+                failed[item[0]] = res
+                progress(f"[{done}/{len(items)}] {item[0]}: cannot be read")
+                continue
+            results[item[0]] = res
+            progress(f"[{done}/{len(items)}] {item[0]}: {res['summary']['points']['tracks']} point and "
+                     f"{res['summary']['lines']['tracks']} line tracks, {_flagged(res)} flagged")
+    ordered = [(str(p), results.get(str(p)), failed.get(str(p))) for p in paths]
     if args.json:
-        sys.stdout.write(strict_json({"datasets": [{"path": p, **_dataset_doc(r)} for p, r in ordered]}) + "\n")
+        sys.stdout.write(strict_json({"datasets": [{"path": p, "error": e} if e else {"path": p, **_dataset_doc(r)}
+                                                   for p, r, e in ordered]}) + "\n")
     else:
-        sys.stdout.write("\n".join(f"== {p} ==\n{render(r, args.top)}" for p, r in ordered))
-    return 1 if args.fail_on_flag and any(_flagged(r) for _, r in ordered) else 0
+        sys.stdout.write("\n".join(f"== {p} ==\n" + (f"error: {e}\n" if e else render(r, args.top))
+                                    for p, r, e in ordered))
+    for p, _, e in ordered:
+        if e:
+            sys.stderr.write(f"mvrank: error: {e}\n")
+    if failed:
+        return 2
+    return 1 if args.fail_on_flag and any(_flagged(r) for _, r, _ in ordered) else 0
 
 
 def _default_datasets() -> list[Path]:

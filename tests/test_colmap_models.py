@@ -404,12 +404,21 @@ def test_a_model_without_rigs_and_frames_reads_as_before_colmap_3_12(tmp_path):
     assert all(np.array_equal(x.R, y.R) and np.array_equal(x.t, y.t) for x, y in zip(a.cameras, b.cameras))
 
 
-def test_a_sparse_folder_of_models_names_the_models_to_give(tmp_path, capsys):
-    """COLMAP writes sparse/0, sparse/1, ...: given sparse/ itself, the one-line error names the models."""
-    write_colmap(read_dataset(VGG / "merton-college-1"), tmp_path / "sparse" / "0", binary=True)
-    assert main(["check", str(tmp_path / "sparse")]) == 2
-    err = capsys.readouterr().err
-    assert "a folder of COLMAP models (0); give one of them" in err and str(tmp_path / "sparse" / "0") in err
+def test_a_colmap_project_folder_checks_each_of_its_models_named(tmp_path, capsys):
+    """COLMAP writes sparse/0, sparse/1, ...: the project folder or its sparse/ checks each model in that order
+    (10 after 9), each under its own path; a project of one model is that model's report."""
+    ds = read_dataset(VGG / "merton-college-1")
+    write_colmap(ds, tmp_path / "sparse" / "0", binary=True)
+    assert main(["check", str(tmp_path / "sparse"), "--json"]) == 0
+    alone = json.loads(capsys.readouterr().out)
+    assert main(["check", str(tmp_path / "sparse" / "0"), "--json"]) == 0
+    assert alone["summary"]["points"] == {**json.loads(capsys.readouterr().out)["summary"]["points"]}
+    for name in ("1", "10", "9"):
+        write_colmap(ds, tmp_path / "sparse" / name, binary=True)
+    for given in (tmp_path, tmp_path / "sparse"):
+        assert main(["check", str(given), "--json"]) == 0
+        doc = json.loads(capsys.readouterr().out)
+        assert [d["path"] for d in doc["datasets"]] == [str(tmp_path / "sparse" / n) for n in ("0", "1", "9", "10")]
 
 
 def test_the_checks_chi_square_quantile_is_scipys():

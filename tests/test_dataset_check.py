@@ -171,10 +171,30 @@ def test_several_datasets_are_each_one_checked_alone_in_the_order_given(capsys):
     assert main(["check", *map(str, SEVERAL[:2]), "--fail-on-flag"]) == 1     # both have flagged tracks
 
 
+@pytest.mark.parametrize("bad,needle", [
+    (str(VGG / "nowhere"), "no such directory"),
+    (str(ROOT / "docs"), "neither a VGG-layout dataset"),
+    (str(VGG / "README.md"), "each must be a dataset directory"),
+])
+def test_several_datasets_one_unreadable_is_an_error_entry_and_the_others_are_reported(bad, needle, capsys):
+    """The readable datasets are checked and reported as alone; the unreadable one is an entry with its error and
+    a line on standard error; the status is 2 (some failed)."""
+    good = str(VGG / "corridor")
+    assert main(["check", good, bad, "--json"]) == 2
+    out = capsys.readouterr()
+    doc = json.loads(out.out)
+    assert [d["path"] for d in doc["datasets"]] == [good, bad]
+    assert needle in doc["datasets"][1]["error"] and set(doc["datasets"][1]) == {"path", "error"}
+    assert out.err.count("mvrank: error:") == 1 and needle in out.err
+    assert main(["check", good, "--json"]) == 0
+    assert _timeless({k: v for k, v in doc["datasets"][0].items() if k != "path"}) == \
+        _timeless(json.loads(capsys.readouterr().out))
+    assert main(["check", bad, good]) == 2
+    text = capsys.readouterr().out
+    assert text.index(f"== {bad} ==\nerror: ") < text.index(f"== {good} ==")
+
+
 @pytest.mark.parametrize("argv,needle", [
-    ([str(VGG / "corridor"), str(VGG / "nowhere")], "no such directory"),
-    ([str(VGG / "corridor"), str(ROOT / "docs")], "neither a VGG-layout dataset"),
-    ([str(VGG / "corridor"), str(VGG / "README.md")], "each must be a dataset directory"),
     ([str(VGG / "corridor"), str(VGG / "corridor") + "/"], "named twice"),
     ([str(VGG / "corridor"), str(VGG / "model-house"), "--write-filtered", "x"], "give one dataset"),
     ([str(VGG / "corridor"), str(VGG / "model-house"), "--tol", "0.1"], "--tol is for a single scene"),

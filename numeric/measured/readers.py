@@ -190,6 +190,25 @@ def read_dataset(path, max_model_bytes: int | None = None) -> Dataset:
     return read_colmap(p, max_model_bytes) if dataset_layout(p) == "colmap" else read_vgg(p)
 
 
+def _model_order(q: Path):
+    return (0, int(q.name), "") if q.name.isdigit() else (1, 0, q.name)
+
+
+def project_models(path) -> list[Path]:
+    """The COLMAP models of a project folder, in COLMAP's order (``sparse/0``, ``sparse/1``, ...): the model
+    folders directly below ``path``, else below ``path/sparse``; empty when ``path`` is itself a dataset or holds
+    none."""
+    p = Path(path)
+    if not p.is_dir() or looks_like_colmap(p) or any(p.glob("*.P")):
+        return []
+    for base in (p, p / "sparse"):
+        if base.is_dir():
+            found = sorted((q for q in base.iterdir() if q.is_dir() and looks_like_colmap(q)), key=_model_order)
+            if found:
+                return found
+    return []
+
+
 def dataset_layout(path) -> str:
     """``"colmap"`` or ``"vgg"`` by the directory's files (nothing read), or a DatasetError saying what it is not."""
     p = Path(path)
