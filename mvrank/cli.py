@@ -6,7 +6,7 @@ starts; Ctrl-C stops every command (worker processes included) with exit status 
 they were.
 
 This module is the parser and the dispatch; each command lives in its own module: :mod:`mvrank.tables`,
-:mod:`mvrank.verify` (verify, precision), :mod:`mvrank.check` (check, benchmark), :mod:`mvrank.motion` (reconstruct,
+:mod:`mvrank.verify` (verify, precision), :mod:`mvrank.checks` (check, benchmark), :mod:`mvrank.motion` (reconstruct,
 simulate), :mod:`mvrank.ideals`; :mod:`mvrank.common` holds what they share, :mod:`mvrank.output` the files.
 """
 from __future__ import annotations
@@ -17,7 +17,7 @@ import sys
 
 from numeric.base import limits as L
 
-from .check import cmd_benchmark, cmd_check
+from .checks import cmd_benchmark, cmd_check
 from .common import UsageError, _Parser, bar, int_in, package_version, parse_views, progress
 from .engine import add_scheduler_option, run_tasks
 from .motion import RECONSTRUCT_METHODS, cmd_reconstruct, cmd_simulate

@@ -8,6 +8,8 @@
 * :mod:`numeric.measured.mv_rows`, :mod:`numeric.measured.track_scores` -- the rows of M (50) over many tracks
   and the per-track tests (first-order chi^2, gold standard, Sampson);
 * :mod:`numeric.measured.track_check` -- ``mvrank check DATASET``: every track decided, the suspect view;
+* :mod:`numeric.measured.check_result` -- ``mvrank.check``: the check of a Reconstruction in memory or a folder,
+  as typed, frozen records;
 * :mod:`numeric.measured.snooping`, :mod:`numeric.measured.residual_mixture`, :mod:`numeric.measured.observation_check`
   -- the test of one observation (the w-test of the linearised rank condition, its Bonferroni bound per track),
   a scale mixture fitted to real residuals, and every observation of a dataset tested under them;

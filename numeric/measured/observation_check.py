@@ -21,7 +21,7 @@ import numpy as np
 from numeric.measured.dataset import Dataset
 from numeric.measured.noise_model import weighted
 from numeric.measured.residual_mixture import GAUSSIAN, ScaleMixture, fit
-from numeric.measured.snooping import bonferroni, point_snooping, point_tests
+from numeric.measured.snooping import POINT_PASSES, bonferroni, point_tests
 from numeric.measured.track_check import Group, chi2_dist, groups
 
 NOISE = ("mixture", "gaussian")
@@ -63,8 +63,8 @@ def test_points(ds: Dataset, noise: str = "mixture", model: ScaleMixture | None 
     """The observation tests of every point track (module docstring); ``sigma_px``, ``image_scales`` and
     ``model`` given are used as they are (a re-check at an earlier run's noise model)."""
     gs = groups(ds, "point")
+    first = [point_tests(g.meas, g.V, passes=1) for g in gs]            # one pass: the levels, and the start
     if image_scales is None:
-        first = [point_snooping(g.meas, g.V, passes=1) for g in gs]      # levels: one pass is enough for a median
         lev = np.ones(ds.m)
         if first:
             w = np.concatenate([a[0].ravel() for a in first])
@@ -79,10 +79,10 @@ def test_points(ds: Dataset, noise: str = "mixture", model: ScaleMixture | None 
         image_scales = lev
     image_scales = np.asarray(image_scales, float)
     tests = []
-    for g in gs:
+    for g, (_, _, _, delta0) in zip(gs, first):
         sv = image_scales[g.views]
         meas, V = weighted(g.meas, g.V, sv)
-        w, d, c, delta = point_tests(meas, V)
+        w, d, c, delta = point_tests(meas, V, passes=POINT_PASSES - 1, start=(g.meas + delta0) / sv[..., None])
         tests.append((g, w, d, c, 2 * g.k - 3, np.linalg.norm(delta, axis=-1) * sv))
     s2 = sigma_px ** 2 if sigma_px is not None else _median_level([t[1] for t in tests], [t[2] for t in tests])
     if model is None:

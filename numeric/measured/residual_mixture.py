@@ -17,8 +17,10 @@ unobserved tail is ``pi_j Q_j(c)``, and its mean above the cut is ``c + 2 s_j`` 
 
 Neither bound is a property of the noise: a mixture fitted without them explains a model's bad observations as a
 wide component of noise, and then does not flag them (``w-test-unbounded`` in ``docs/realdata/verification.md``).
-``MAX_SCALE`` is the prior that noise of more than 3 times an image's typical level is an error; the same page
-measures what it gives.
+``MAX_SCALE`` is the prior that noise of more than 3 times an image's typical level is an error. Both bounds are
+chosen by measurement, ``python tools/bench_verification.py --sweep`` (``docs/realdata/verification-sweep.md``: the
+most planted bad observations flagged with at most 3 % of the untouched tracks flagged on every real model). A
+dataset with more than ``TAIL_CUT`` of its observations bad has some of them in the fitted body.
 """
 from __future__ import annotations
 
@@ -28,7 +30,7 @@ import numpy as np
 from scipy.special import gammaincc
 
 COMPONENTS = 3
-TAIL_CUT = 0.01
+TAIL_CUT = 0.05
 MAX_SCALE = 9.0        # the largest component's variance, in units of sigma^2 (a standard deviation of 3 sigma)
 EM_ITERATIONS = 20000
 EM_TOL = 1e-9          # stop when no weight and no relative scale moves by more

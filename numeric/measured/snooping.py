@@ -73,7 +73,7 @@ def point_snooping(u: np.ndarray, V: TrackViews, passes: int = POINT_PASSES) -> 
     return w, d
 
 
-def point_tests(u: np.ndarray, V: TrackViews, passes: int = POINT_PASSES):
+def point_tests(u: np.ndarray, V: TrackViews, passes: int = POINT_PASSES, start: np.ndarray | None = None):
     """``(w, d, chi2, delta)``: the w-tests and their degrees of freedom ``(N, k)``, the track's statistic
     ``chi^2 = |delta|^2`` ``(N,)`` and the correction ``delta`` ``(N, k, 2)`` of the pixels onto the rank condition
     of ``M_p`` (px), linearised ``passes`` times.
@@ -82,7 +82,8 @@ def point_tests(u: np.ndarray, V: TrackViews, passes: int = POINT_PASSES):
     data (``f = r + J (u - n)`` at the corrected pixels ``n``): the iterated Sampson correction (Kanatani,
     "Statistical optimization for geometric computation", 1996), whose fixed point is the maximum-likelihood
     correction, so ``|delta_o|`` is then the reprojection error of the triangulated point. ``passes = 1`` is the
-    first-order statistic of :func:`numeric.measured.track_scores.rank_points`.
+    first-order statistic of :func:`numeric.measured.track_scores.rank_points`. ``start``: the pixels of the
+    first linearisation (default the data; e.g. an earlier correction, which saves a pass).
 
     One pass, in the notation of :func:`numeric.measured.track_scores.rank_points` (``r = M v``,
     ``a = sigma_1 u_1``, ``C = diag(D^2) + G G^T``): ``W = C^-1 - C^-1 a a^T C^-1 / (a^T C^-1 a)``, ``y = W f``.
@@ -90,9 +91,9 @@ def point_tests(u: np.ndarray, V: TrackViews, passes: int = POINT_PASSES):
     ``Pi_ii = diag(D_i) W_ii diag(D_i)``; the reference enters every row through ``G``: ``delta_0 = -G^T y``,
     ``Pi_00 = G^T W G``. Every block needs only ``C^-1``'s ``2 x 2`` diagonal blocks (Woodbury), so the cost is
     linear in ``k``."""
-    cur = u
+    cur = u if start is None else start
     for p in range(passes):
-        w, d, chi2, delta = _point_pass(cur, None if p == 0 else u - cur, V)
+        w, d, chi2, delta = _point_pass(cur, None if p == 0 and start is None else u - cur, V)
         cur = u + delta
     return w, d, chi2, delta
 

@@ -105,12 +105,9 @@ def _check_dataset(args, path: Path) -> int:
 
 
 def _run_check(ds, sigma_px, false_alarm, noise, test, noise_from) -> dict:
-    """One dataset by the test ``--test`` names."""
-    if test == "observation":
-        from numeric.measured.observation_check import check
-        return check(ds, false_alarm, noise_from, sigma_px, noise)
-    from numeric.measured.track_check import check_dataset
-    return check_dataset(ds, sigma_px, false_alarm, noise)
+    """One dataset by the test ``--test`` names: :func:`mvrank.check`'s result, as its dictionary."""
+    from numeric.measured.check_result import check
+    return check(ds, test, false_alarm, sigma_px, noise_from, noise).document
 
 
 def _noise_from(args) -> dict | None:
@@ -148,16 +145,8 @@ def _flagged(res: dict) -> int:
 
 def _dataset_doc(res: dict) -> dict:
     """A dataset's result as ``--json`` writes it."""
-    from numeric.measured.observation_check import OBSERVATION_FIELDS
-    keys = ("kind", "id", "row", "views", "images", "score", "p", "chi2", "dof", "consistent", "suspect_view",
-            "suspect_image", "consistent_without_suspect") + OBSERVATION_FIELDS
-    doc = {"summary": res["summary"], "false_alarm": res["false_alarm"], "notes": res["notes"],
-           "images": res["images"], "tracks": [{k: t[k] for k in keys if k in t} for t in res["tracks"]]}
-    if res.get("test") == "observation":
-        doc["test"] = "observation"
-    if "filtered" in res:
-        doc["filtered"] = res["filtered"]
-    return doc
+    from numeric.measured.check_result import json_document
+    return json_document(res)
 
 
 def _checked(item: tuple) -> tuple[str, object]:
