@@ -123,7 +123,10 @@ def _noise_from(args) -> dict | None:
         nm = {"sigma_px": float(nm["sigma_px"]), "image_scales": [float(x) for x in nm["image_scales"]],
               "mixture": {"weights": [float(x) for x in nm["mixture"]["weights"]],
                           "scales": [float(x) for x in nm["mixture"]["scales"]],
-                          "fit_below": nm["mixture"].get("fit_below")}}
+                          "fit_below": nm["mixture"].get("fit_below"),
+                          "bad_observations": None if nm["mixture"].get("bad_observations") is None else
+                          {"weight": float(nm["mixture"]["bad_observations"]["weight"]),
+                           "scale": float(nm["mixture"]["bad_observations"]["scale"])}}}
     except FileNotFoundError:
         raise UsageError(f"--noise-from {args.noise_from}: no such file") from None
     except (OSError, UnicodeDecodeError, ValueError) as e:

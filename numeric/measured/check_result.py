@@ -19,12 +19,12 @@ each with its :class:`Observation` records under the test of one observation), a
 >>> result = check(reconstruction)
 >>> result.points.tracks, result.points.tested
 (120, 120)
->>> flagged = [t for t in result.tracks if not t.consistent]
->>> sorted(t.row for t in flagged) == sorted(planted)
-True
->>> t = flagged[0]
->>> t.suspect_view == planted[t.row], t.observations[0].image_id >= 1
-(True, True)
+>>> flagged = {t.row: t for t in result.tracks if not t.consistent}
+>>> set(planted) <= set(flagged), len(flagged)        # the 3 planted, and one false alarm (at 1 %)
+(True, 4)
+>>> t = flagged[8]
+>>> t.suspect_view == planted[8], t.p < 1e-12, t.observations[0].image_id >= 1
+(True, True, True)
 >>> round(result.noise_model["sigma_px"], 1)
 0.5
 >>> sorted(result.to_json())[:3]

@@ -328,6 +328,8 @@ def render(res: dict, top: int = 10) -> str:
         out.append("noise model (points): w / sigma^2 ~ " + " + ".join(
             f"{p:.3g} x {sc:.3g} chi^2" for p, sc in zip(mix["weights"], mix["scales"]))
             + (f" (fitted below {mix['fit_below']:.3g})" if mix["fit_below"] is not None else "")
+            + (f"; bad observations {bad['weight']:.3g} x {bad['scale']:.3g} chi^2, not part of the null"
+               if (bad := mix.get("bad_observations")) else "")
             + f", sigma {s['points']['noise_model']['sigma_px']:.3g} px times each image's level")
         high = [(kind, share) for kind, share in high if kind != "points"]
     for kind, share in high:
