@@ -116,7 +116,7 @@ def _noise_from(args) -> dict | None:
     if getattr(args, "noise_from", None) is None:
         return None
     if args.test != "observation":
-        raise UsageError("--noise-from reuses the noise model of the test of one observation: give --test observation")
+        raise UsageError("--noise-from reuses the noise model of the test of one observation, not --test track")
     try:
         doc = json.loads(Path(args.noise_from).read_text(encoding="utf-8"))
         nm = doc["summary"]["points"]["noise_model"]

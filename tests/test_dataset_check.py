@@ -33,9 +33,12 @@ def test_check_of_a_sequence_json_has_every_track_with_its_fields(capsys):
     assert s["points"]["tracks"] == 672 and s["lines"]["tracks"] == 30
     assert 0.1 < s["points"]["sigma_px"] < 1 and s["points"]["sigma_source"] == "estimated from the tracks"
     assert len(doc["tracks"]) == 702
+    from numeric.measured.observation_check import OBSERVATION_FIELDS
+    base = {"kind", "id", "row", "views", "images", "score", "chi2", "dof", "consistent", "suspect_view",
+            "suspect_image", "consistent_without_suspect"}
+    assert doc["test"] == "observation"                 # the default: points by the test of one observation
     for t in doc["tracks"]:
-        assert set(t) == {"kind", "id", "row", "views", "images", "score", "chi2", "dof", "consistent",
-                          "suspect_view", "suspect_image", "consistent_without_suspect"}
+        assert set(t) == (base | {"p"} | set(OBSERVATION_FIELDS) if t["kind"] == "point" else base)
         assert t["kind"] in ("point", "line") and t["views"] == sorted(t["views"]) and t["score"] >= 0
         assert t["id"] == t["row"] and t["images"] == [f"house.{v:03d}.P" for v in t["views"]]
         assert t["suspect_view"] is None or (not t["consistent"] and t["suspect_view"] in t["views"])
@@ -48,6 +51,9 @@ def test_check_of_a_sequence_json_has_every_track_with_its_fields(capsys):
     rows = sorted((t["kind"], t["row"]) for t in doc["tracks"])
     assert rows == sorted([("point", r) for r in range(672)] + [("line", r) for r in range(30)])
     assert sum(not t["consistent"] for t in doc["tracks"] if t["kind"] == "point") == s["points"]["flagged"]
+    assert main(["check", str(VGG / "model-house"), "--json", "--test", "track"]) == 0
+    doc = _strict(capsys.readouterr().out)
+    assert "test" not in doc and all(set(t) == base for t in doc["tracks"]) and len(doc["tracks"]) == 702
 
 
 def test_a_given_sigma_is_used_and_a_larger_one_flags_fewer(capsys):
@@ -67,7 +73,8 @@ def test_the_summary_is_printed_with_the_worst_tracks_fast():
     cpu = children_cpu() - t
     assert p.returncode == 0 and "points: 672 tracks, 672 tested" in p.stdout
     assert "the 10 flagged tracks with the largest score" in p.stdout
-    listed = [float(ln.split("score ")[1].split(" px")[0]) for ln in p.stdout.splitlines() if ln.startswith("  ")]
+    listed = [float(ln.split("score ")[1].split(";")[0].removesuffix(" px")) for ln in p.stdout.splitlines()
+              if ln.startswith("  ")]
     assert len(listed) == 10 and listed == sorted(listed, reverse=True), listed     # sorted by what is printed
     assert cpu < 20, cpu  # CPU seconds (a loaded machine stretches the wall clock, not the work): 2-3 s measured
 

@@ -83,7 +83,7 @@ def test_the_planted_observation_is_the_suspect_and_filtering_re_checks_clean(tm
     assert again["summary"]["points"]["noise_model"] == doc["summary"]["points"]["noise_model"]
 
 
-@pytest.mark.parametrize("case", ["missing", "not-json", "no-model", "without-test", "views"])
+@pytest.mark.parametrize("case", ["missing", "not-json", "no-model", "without-test", "views"])   # without: --test track
 def test_a_bad_noise_model_is_one_line_exit_2(case, tmp_path, capsys):
     d, _, _ = _model(tmp_path)
     f = tmp_path / "nm.json"
@@ -96,7 +96,7 @@ def test_a_bad_noise_model_is_one_line_exit_2(case, tmp_path, capsys):
         if case == "views":
             doc["summary"]["points"]["noise_model"]["image_scales"].append(1.0)
         f.write_text(json.dumps(doc))
-    args = ["check", str(d), "--noise-from", str(f)] + ([] if case == "without-test" else ["--test", "observation"])
+    args = ["check", str(d), "--noise-from", str(f)] + (["--test", "track"] if case == "without-test" else [])
     assert main(args) == 2
     cap = capsys.readouterr()
     assert cap.out == "" and len(cap.err.strip().splitlines()) == 1 and "--noise-from" in cap.err

@@ -26,6 +26,7 @@ COMMANDS = [
     ["check", MODEL],
     ["check", MODEL, "--json"],
     ["check", MODEL, "--write-filtered", "FILTERED"],
+    ["check", "FILTERED", "--noise-from", "FIRST"],
     ["check", "FILTERED"],
 ]
 TIMING = "checked in "
@@ -57,9 +58,11 @@ def outputs() -> list[tuple[str, int, str]]:
     try:
         with tempfile.TemporaryDirectory() as tmp:
             filtered = str(Path(tmp) / "house-filtered")
+            first = Path(tmp) / "house.json"
+            first.write_text(run(["check", MODEL, "--json"])[1])
             got = []
             for cmd in COMMANDS:
-                args = [filtered if a == "FILTERED" else a for a in cmd]
+                args = [filtered if a == "FILTERED" else str(first) if a == "FIRST" else a for a in cmd]
                 rc, text = run(args)
                 text = text.replace(filtered, "house-filtered")
                 if "--json" in cmd:
@@ -71,7 +74,8 @@ def outputs() -> list[tuple[str, int, str]]:
                     from mvrank.motion import _significant
                     text = json.dumps(_significant(doc, SHOWN_DIGITS), indent=1) + "\n"
                 text = "\n".join(ln if not ln.startswith(TIMING) else TIMING + "N s" for ln in text.splitlines()) + "\n"
-                shown = " ".join("house-filtered" if a == "FILTERED" else a for a in cmd)
+                shown = " ".join("house-filtered" if a == "FILTERED" else "house.json" if a == "FIRST" else a
+                                 for a in cmd)
                 got.append((f"mvrank {shown}", rc, text))
             return got
     finally:
@@ -89,17 +93,28 @@ blame, and how to take the result back into COLMAP.
 **The noise lives in the image as taken.** Each observation is mapped to its calibrated ray by the camera model,
 and its pixel noise is carried through the Jacobian of that map, so the statistic is the first-order version of
 maximum-likelihood triangulation in the distorted image. Against that gold standard (triangulation through the
-full camera model, chi-square at the same false-alarm rate) the flags agree at Cohen's kappa >= {kappa_min:.3f} on
-every model measured, up to {views_max} per-image distorted cameras (docs/realdata/colmap-agreement.md); one
-isotropic sigma in the undistorted image, the usual shortcut, falls to {und_min:.3f}.
+full camera model, chi-square at the same false-alarm rate) the whole-track statistic (`--test track`) agrees at
+Cohen's kappa >= {kappa_min:.3f} on every model measured, up to {views_max} per-image distorted cameras
+(docs/realdata/colmap-agreement.md); one isotropic sigma in the undistorted image, the usual shortcut, falls to
+{und_min:.3f}.
+
+**One bad observation.** By default point tracks are decided by the test of one observation: each observation's
+w-test, its share of the track's rank statistic (the drop when it is left out), read under a noise level per
+image and a scale mixture fitted to the residuals beside a class of bad observations; the track is flagged when
+its largest w-test is beyond the Bonferroni bound over its observations, so the false-alarm rate holds at every
+track length. Measured on five real COLMAP models with planted bad observations, against COLMAP's re-fitted 4 px
+reprojection filter and pycolmap's bundle adjustment: docs/realdata/verification.md. `--test track` is the
+whole-track chi-square test under one Gaussian sigma.
 
 **Output.** The summary per kind, the noise level sigma (estimated robustly from the tracks, or `--sigma-px`), a
-robust sigma per image, a warning when far more tracks are flagged than the nominal rate, and the flagged tracks
-with the largest score (the RMS pixel residual the rank condition leaves), each with its suspect image: the image
-whose observation, left out, makes the track consistent ("drop that observation"), or the one that fits worst
-when no single image explains it ("drop the whole track"). Ids are COLMAP's POINT3D_IDs; `--json` gives every
-track with `id`, `images` (names, parallel to `views`), `chi2` (normalised by sigma^2, with `dof` degrees of
-freedom), `score` (px), the suspect, and a per-image summary.
+robust sigma per image, the fitted noise model, and the flagged tracks with the largest score (`-log10 p` of the
+track's test), each with its suspect image: the image whose observation, left out, makes the track consistent
+("drop that observation"), or the one that fits worst when no single image explains it ("drop the whole track").
+Ids are COLMAP's POINT3D_IDs; `--json` gives every track with `id`, `images` (names, parallel to `views`), its
+`p` and `score`, `chi2` (the whole track's, normalised by sigma^2, with `dof` degrees of freedom), the suspect,
+and per observation, parallel to `views`, COLMAP's `image_ids` and `point2D_idx`, the `residual_px` (its
+reprojection error at the fit), `w`, `w_dof` and `p_obs`; then a per-image summary and, in the summary, the noise
+model.
 
 **Exit status.** 0 once the check has run (flagged tracks are results, not errors); `--fail-on-flag` makes it 1
 when any track is flagged, for scripts; 2 for bad input (every malformed file is one line naming it); 130 when
@@ -107,7 +122,9 @@ interrupted.
 
 **Taking it back.** `--write-filtered DIR` writes the model without what the check rejects (the suspect
 observation where leaving it out makes the track consistent, the whole track otherwise) in the input's format,
-to a new directory, through pycolmap: COLMAP and every tool that reads its models read it.
+to a new directory, through pycolmap: COLMAP and every tool that reads its models read it. It counts every
+observation it removes, those of the tracks dropped whole included. From Python, `mvrank.check(reconstruction)`
+runs the same check on a `pycolmap.Reconstruction` in memory and returns typed records (docs/guide/check.md).
 
 **Limits.** The model's files together at most `--max-model-bytes` (default 4 GB); the track table is dense, 4
 bytes per track and image. Measured time and memory against images and tracks: docs/realdata/colmap-speed.md.
@@ -121,9 +138,9 @@ first two tracks and images).
 """
 
 
-OUTRO = """The filtered model is checked again from scratch: sigma is estimated anew on the cleaner tracks (smaller),
-so tracks that were within the first threshold can be over the second. To filter once at one noise level, give
-the first run's sigma to both (`--sigma-px`).
+OUTRO = """The filtered model checked at the noise model that filtered it (`--noise-from` the first run's `--json`)
+flags what the filter left; checked from scratch, its noise model is fitted anew on the cleaner tracks (narrower),
+so tracks that were within the first threshold can be over the second.
 """
 
 
