@@ -175,6 +175,12 @@ def test_a_point_observed_twice_in_one_image_keeps_the_observation_nearest_its_r
     a = back.calibrated_corners(0)[back.point_tracks[0, 0]]
     b = ds.calibrated_corners(0)[ds.point_tracks[0, 0]]
     assert np.abs(a - b).max() < 1e-12
+    (dup,) = back.origin["duplicates"]                   # the choice, in the result: which was kept and why
+    assert (dup["point3D_id"], dup["image_id"], dup["dropped_point2D_idx"]) == (1, 1, n2d)
+    assert dup["kept_px"] < dup["dropped_px"]
+    from numeric.measured.check_result import check
+    res = check(d)
+    assert res.to_json()["duplicates"] == [dup] and res.duplicates == (dup,)
 
 
 def _truncate(f: Path, n: int):

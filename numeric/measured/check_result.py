@@ -131,6 +131,12 @@ class CheckResult:
         return tuple(ImageSummary(i["view"], i["image"], i["observations"], i["flagged"], i["suspect"],
                                   i["sigma_px"]) for i in self.document["images"])
 
+    @property
+    def duplicates(self) -> tuple:
+        """A COLMAP model's points observed twice in one image: which observation was kept (nearest the model's
+        reprojection) and which dropped, each a dictionary (:func:`json_document`)."""
+        return tuple(self.document.get("duplicates", ()))
+
     def to_json(self) -> dict:
         """The document ``mvrank check --json`` writes for this dataset (:func:`json_document`)."""
         return json_document(self.document)
@@ -142,11 +148,15 @@ TRACK_KEYS = ("kind", "id", "row", "views", "images", "score", "p", "chi2", "dof
 
 def json_document(res: dict) -> dict:
     """A check's result dictionary as ``mvrank check --json`` writes it: the summary, false-alarm rate, notes,
-    images and each track's ``TRACK_KEYS`` that it has (and the test, when it is the test of one observation)."""
+    images and each track's ``TRACK_KEYS`` that it has (and the test, when it is the test of one observation; a
+    COLMAP model's points observed twice in one image, ``duplicates``: which observation was kept, by its distance
+    to the model's reprojection)."""
     doc = {"summary": res["summary"], "false_alarm": res["false_alarm"], "notes": res["notes"],
            "images": res["images"], "tracks": [{k: t[k] for k in TRACK_KEYS if k in t} for t in res["tracks"]]}
     if res.get("test") == "observation":
         doc["test"] = "observation"
+    if res.get("duplicates"):
+        doc["duplicates"] = res["duplicates"]
     if "filtered" in res:
         doc["filtered"] = res["filtered"]
     return doc

@@ -7,7 +7,8 @@ the 2-D points that observe a 3-D point; each 3-D point with at least 2 images i
 POINT3D_ID, kept as :attr:`~numeric.measured.dataset.Dataset.point_ids`). What the model holds and a rank test cannot use is skipped and
 counted in the dataset's notes, never fatal: a point seen in fewer than 2 images, an image without a pose, an
 observation outside its camera model's invertible domain; a point observed twice in one image keeps the
-observation nearest the model's reprojection of the point. Distorted cameras carry every corner's ray and the
+observation nearest the model's reprojection of the point (each such choice recorded in ``origin["duplicates"]``:
+the point, the image, the POINT2D_IDX kept and dropped and their distances to the reprojection, px). Distorted cameras carry every corner's ray and the
 Jacobian of its undistortion (:mod:`numeric.measured.camera_models`). COLMAP models hold no lines.
 
 Limits: the model's files together at most ``max_bytes`` (``MODEL_MAX_BYTES``, the option
@@ -164,6 +165,11 @@ def from_reconstruction(r, name: str = "reconstruction", source: str = "", ext: 
     first = np.ones(len(order), bool)
     first[1:] = key[order][1:] != key[order][:-1]
     sel = order[first]
+    kept_at = order[np.maximum.accumulate(np.where(first, np.arange(len(order)), 0))]   # each key's kept one
+    duplicates = [{"point3D_id": int(pid[k]), "image_id": int(posed[view[k]]),
+                   "kept_point2D_idx": int(idx2d[view[k]][corner[j]]), "kept_px": float(dist[j]),
+                   "dropped_point2D_idx": int(idx2d[view[k]][corner[k]]), "dropped_px": float(dist[k])}
+                  for k, j in zip(order[~first], kept_at[~first])]
     tracks = np.full((len(ids), m), -1, dtype=np.int32)
     tracks[row[sel], view[sel]] = corner[sel]
     seen = (tracks >= 0).sum(axis=1)
@@ -177,7 +183,7 @@ def from_reconstruction(r, name: str = "reconstruction", source: str = "", ext: 
         raise DatasetError(f"{folder}: point {int(ids[bad[0]])} is not finite")
     return Dataset(name, source, "colmap", cams, corners, [np.zeros((0, 4)) for _ in cams], tracks,
                    np.zeros((0, m), dtype=np.int32), X, None, notes, point_ids=ids, rays=ray_x, ray_jacobians=ray_J,
-                   origin={"format": ext, "image_ids": posed, "point2D_idx": idx2d})
+                   origin={"format": ext, "image_ids": posed, "point2D_idx": idx2d, "duplicates": duplicates})
 
 
 def _atomic_dir(out: Path, fill) -> None:

@@ -256,8 +256,9 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
                "flagged": int(per_image["flagged"][v]), "suspect": int(per_image["suspect"][v]),
                "sigma_px": (image_sigma[v] if image_sigma is not None else
                             float(np.sqrt(np.median(norm_at[v]))) if norm_at[v] else None)} for v in range(ds.m)]
+    duplicates = (ds.origin or {}).get("duplicates") or []
     return {"dataset": ds.name, "source": ds.source, "views": ds.m, "false_alarm": alpha, "noise": noise,
-            "test": test,
+            "test": test, **({"duplicates": duplicates} if duplicates else {}),
             "summary": {"sigma_px": sigma_px, **summary, "seconds": time.perf_counter() - t0},
             "notes": list(ds.notes), "images": images, "tracks": tracks}
 
