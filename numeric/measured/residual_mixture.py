@@ -36,7 +36,9 @@ COMPONENTS = 3
 MAX_SCALE = 6.0        # the largest noise component's variance, in units of sigma^2
 BAD_GAP = 4.0          # the class of bad observations has a scale at least this many times MAX_SCALE
 EM_ITERATIONS = 20000
-EM_TOL = 1e-9          # stop when no weight and no relative scale moves by more
+EM_TOL = 1e-9          # stop when no weight and no relative scale moves by more,
+EM_LL_TOL = 1e-8       # or when an iteration raises the log-likelihood by less than this per statistic (a flat
+#                        likelihood: redundant components drift for thousands of iterations and gain nothing)
 GROUPS = 400           # the statistics grouped in this many geometric bins (each its count and mean)
 
 
@@ -118,11 +120,17 @@ def fit(z: np.ndarray, components: int = COMPONENTS, max_scale: float = MAX_SCAL
     if extra:
         mu, p = np.append(mu, 2 * BAD_GAP * max_scale), np.append(0.99 * p, 0.01)
         lo, hi = np.append(lo, 2 * BAD_GAP * max_scale), np.append(hi, np.inf)
+    last = -np.inf
     for _ in range(EM_ITERATIONS):
         ll = np.log(p) - np.log(mu) - body[:, None] / mu
         m = ll.max(axis=1, keepdims=True)
         r = np.exp(ll - m)
-        r *= (cnt / r.sum(axis=1))[:, None]
+        tot = r.sum(axis=1)
+        loglik = float(np.sum(cnt * (m[:, 0] + np.log(tot))))
+        if loglik - last < EM_LL_TOL * n:
+            break
+        last = loglik
+        r *= (cnt / tot)[:, None]
         nj, zj = r.sum(axis=0), (r * body[:, None]).sum(axis=0)
         if np.isfinite(c):
             tail = p * np.exp(-c / mu)
