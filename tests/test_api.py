@@ -5,6 +5,7 @@ import json
 
 import numpy as np
 
+import numeric.base.collector as collector
 import numeric.measured.check_result as check_result
 from mvrank import check
 from mvrank.cli import main
@@ -13,6 +14,32 @@ from mvrank.cli import main
 def test_the_examples_in_the_docstring_run():
     failed, tried = doctest.testmod(check_result, optionflags=doctest.ELLIPSIS)
     assert tried >= 10 and failed == 0
+    failed, tried = doctest.testmod(collector)
+    assert tried >= 3 and failed == 0
+
+
+def test_the_collector_is_back_after_a_check_and_after_a_failed_one(tmp_path):
+    import gc
+
+    from numeric.measured import synthetic_colmap as sc
+    ds, _ = sc.scene("OPENCV", m=4, n=60, sigma_px=0.5, seed=3)
+    assert gc.isenabled()
+    check(ds)
+    assert gc.isenabled()
+    try:
+        with collector.paused():
+            assert not gc.isenabled()
+            raise RuntimeError("inside")
+    except RuntimeError:
+        pass
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        with collector.paused():
+            pass
+        assert not gc.isenabled()              # the state it found: a caller's disabled collector stays so
+    finally:
+        gc.enable()
 
 
 def _timeless(doc):

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
+from numeric.base.collector import paused
 from numeric.measured.dataset import Dataset
 from numeric.measured.observation_check import OBSERVATION_FIELDS
 from numeric.measured.track_check import DEFAULT_FALSE_ALARM
@@ -207,11 +208,12 @@ def check(source, test: str = "observation", false_alarm: float = DEFAULT_FALSE_
         raise ValueError(f"test {test!r}: one of {', '.join(TESTS)}")
     if not 0 < false_alarm < 1:
         raise ValueError(f"false_alarm is a probability in (0, 1) (got {false_alarm})")
-    ds = dataset_of(source)
-    if test == "observation":
-        from numeric.measured.observation_check import check as by_observation
-        return result_of(by_observation(ds, false_alarm, noise_from, sigma_px, noise))
-    from numeric.measured.track_check import check_dataset
-    if noise_from is not None:
+    if noise_from is not None and test != "observation":
         raise ValueError("noise_from is the noise model of the test of one observation: give test='observation'")
-    return result_of(check_dataset(ds, sigma_px, false_alarm, noise))
+    ds = dataset_of(source)
+    with paused():                       # about 10 containers per track, none in a cycle
+        if test == "observation":
+            from numeric.measured.observation_check import check as by_observation
+            return result_of(by_observation(ds, false_alarm, noise_from, sigma_px, noise))
+        from numeric.measured.track_check import check_dataset
+        return result_of(check_dataset(ds, sigma_px, false_alarm, noise))

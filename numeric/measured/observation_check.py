@@ -71,10 +71,13 @@ def test_points(ds: Dataset, noise: str = "mixture", model: ScaleMixture | None 
             d = np.concatenate([a[1].ravel() for a in first])
             v = np.concatenate([g.views.ravel() for g in gs])
             z = np.where(d > 0, w / chi2_dist.ppf(0.5, np.maximum(d, 1)), np.nan)
+            ok = np.isfinite(z)
+            order = np.argsort(v[ok], kind="stable")
+            vs, zs = v[ok][order], z[ok][order]
+            edge = np.searchsorted(vs, np.arange(ds.m + 1))
             for view in range(ds.m):
-                at = (v == view) & np.isfinite(z)
-                if at.sum() >= 5:
-                    lev[view] = np.sqrt(np.median(z[at]))
+                if edge[view + 1] - edge[view] >= 5:
+                    lev[view] = np.sqrt(np.median(zs[edge[view]:edge[view + 1]]))
             lev = lev / np.exp(np.mean(np.log(lev)))
         image_scales = lev
     image_scales = np.asarray(image_scales, float)

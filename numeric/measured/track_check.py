@@ -42,7 +42,11 @@ class _Chi2:
 
     @staticmethod
     def ppf(p, df):
-        return 2 * gammaincinv(np.asarray(df) / 2, p)
+        df = np.asarray(df)
+        if np.ndim(p) == 0 and df.size > 64:          # many observations, few distinct degrees of freedom
+            values, at = np.unique(df, return_inverse=True)
+            return (2 * gammaincinv(values / 2, p))[at].reshape(df.shape)
+        return 2 * gammaincinv(df / 2, p)
 
 
 chi2_dist = _Chi2()
