@@ -3,14 +3,14 @@
 The rank statistic of a track (:mod:`numeric.measured.track_scores`) is the squared norm of the smallest
 correction ``delta`` of the measurements (px, whitened by the noise model) that puts them on the linearised rank
 condition ``rank M <= r``: with the residual ``f`` of ``M`` (eq. (16) / (50) for points, (23) for lines) and its
-Jacobian ``J`` with respect to the measurements, after the nuisance direction of ``M``'s kernel is eliminated,
+Jacobian ``J`` with respect to the measurements, after the nuisance direction of ``M``'s kernel is eliminated::
 
     delta = -J^T W f,    chi^2 = f^T W f = |delta|^2,    Pi = J^T W J,
 
 ``Pi`` the orthogonal projector (rank ``D``, the degrees of freedom) onto the directions of measurement space the
 condition constrains, and under Gaussian noise of unit variance ``delta ~ N(0, Pi)``. For one observation ``o``
 (its two pixel coordinates, or a segment's four end-point coordinates) with the rows ``delta_o`` and the block
-``Pi_oo``,
+``Pi_oo``::
 
     w_o = delta_o^T Pi_oo^+ delta_o
 
