@@ -25,7 +25,8 @@ def _mvrank(*argv, **kw):
                           timeout=300, **kw)
 
 
-@pytest.mark.parametrize("argv", [IDEALS, pytest.param(SIMULATE, marks=pytest.mark.slow)], ids=["ideals", "simulate"])
+@pytest.mark.slow                    # a cluster started per command: the quick run keeps test_a_lost_worker_costs_only_its_tasks
+@pytest.mark.parametrize("argv", [IDEALS, SIMULATE], ids=["ideals", "simulate"])
 def test_a_local_cluster_writes_the_same_files_as_the_worker_pool(argv, tmp_path):
     pool, dask = tmp_path / "pool", tmp_path / "dask"
     a = _mvrank(*argv, "--jobs", "2", "--out", str(pool))

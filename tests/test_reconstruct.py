@@ -270,6 +270,7 @@ def test_bundle_adjustment_that_ends_above_its_start_keeps_the_start(monkeypatch
     assert ba["errors"]["median_rotation_deg"] == pytest.approx(start["errors"]["median_rotation_deg"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_algorithm1_is_left_out_of_all_on_many_views_but_runs_when_asked(tmp_path):
     from numeric.measured.readers import read_dataset
     d = _colmap_model(tmp_path, m=rc.A1_DEFAULT_MAX_VIEWS + 1, n=900, seed=42)
