@@ -33,7 +33,9 @@ def outcome(ch):
 SLOW_CHECKS = {"C39:seed-38-run": 153, "C24:catalogue-generic": 87, "C26:catalogue": 45,
                "C08:pieces-float": 29, "C26:pieces-float": 13,
                # five views (issue 19), measured one by one with two other jobs on the cores
-               "C26:catalogue-five-views": 134, "C08:catalogue-five-views": 70, "C13:catalogue-five-views": 23}
+               "C26:catalogue-five-views": 134, "C08:catalogue-five-views": 70, "C13:catalogue-five-views": 23,
+               # their claims' findings were in the full run already
+               "C08:catalogue": 23, "C13:catalogue": 9}
 
 
 def _marks(ch):

@@ -28,15 +28,15 @@ def _one_error_line(capsys, needle=""):
 
 
 # ---------------------------------------------------------------- Ctrl-C
-SIGINT_COMMANDS = {"tables": ["tables", "--views", "5", "--jobs", "2"], "verify": ["verify"], "precision": ["precision"],
+SIGINT_COMMANDS = {"tables": ["tables", "--views", "4", "--jobs", "2"], "verify": ["verify"], "precision": ["precision"],
                    "simulate": ["simulate", "--trials", "1000", "--methods", "points,mixed"],
                    "ideals": ["ideals", "--jobs", "2"]}
 
 
-# tables signalled as a group waits 13 s for its first line: in the full run only (the quick run's CPU budget)
+# tables at 4 views: its first line in about 2 s and about a minute of work after it (at 5 views the first line
+# took 8-13 s of two busy cores)
 @pytest.mark.parametrize("argv, group", [
-    pytest.param(argv, group, id=f"{'process-group' if group else 'main-process'}-{name}",
-                 marks=[pytest.mark.slow] if (name, group) == ("tables", True) else [])
+    pytest.param(argv, group, id=f"{'process-group' if group else 'main-process'}-{name}")
     for group in (False, True) for name, argv in SIGINT_COMMANDS.items()])
 def test_one_sigint_stops_the_command_quickly_without_traceback_or_output(argv, group, tmp_path):
     out = tmp_path / "out"
