@@ -78,9 +78,10 @@ def _check_dataset(args, path: Path) -> int:
         ds = read_dataset(path, args.max_model_bytes)
     except DatasetError as e:
         raise UsageError(str(e)) from None
-    if noise_from is not None and len(noise_from["image_scales"]) != ds.m:
-        raise UsageError(f"--noise-from {args.noise_from}: its noise model has {len(noise_from['image_scales'])} "
-                         f"image levels, the dataset {ds.m} views")
+    for nm in noise_from or ():
+        if nm is not None and len(nm["image_scales"]) != ds.m:
+            raise UsageError(f"--noise-from {args.noise_from}: its noise model has {len(nm['image_scales'])} "
+                             f"image levels, the dataset {ds.m} views")
     t_read = time.perf_counter() - t0
     res = _run_check(ds, args.sigma_px, args.false_alarm, args.noise, args.test, noise_from)
     res["summary"]["seconds"] = time.perf_counter() - t0
@@ -105,13 +106,34 @@ def _check_dataset(args, path: Path) -> int:
 
 
 def _run_check(ds, sigma_px, false_alarm, noise, test, noise_from) -> dict:
-    """One dataset by the test ``--test`` names: :func:`mvrank.check`'s result, as its dictionary."""
+    """One dataset by the test ``--test`` names: :func:`mvrank.check`'s result, as its dictionary
+    (``noise_from``: the points' and the lines' noise models of :func:`_noise_from`, or None)."""
     from numeric.measured.check_result import check
-    return check(ds, test, false_alarm, sigma_px, noise_from, noise).document
+    points, lines = noise_from or (None, None)
+    return check(ds, test, false_alarm, sigma_px, points, noise, lines).document
 
 
-def _noise_from(args) -> dict | None:
-    """The noise model an earlier ``mvrank check --json`` recorded (``summary.points.noise_model``), or None."""
+def _noise_model(nm: dict, where: str) -> dict:
+    """One kind's recorded noise model, read strictly (``UsageError`` naming ``where`` when it is not positive and
+    finite)."""
+    nm = {"sigma_px": float(nm["sigma_px"]), "image_scales": [float(x) for x in nm["image_scales"]],
+          "mixture": {"weights": [float(x) for x in nm["mixture"]["weights"]],
+                      "scales": [float(x) for x in nm["mixture"]["scales"]],
+                      "fit_below": nm["mixture"].get("fit_below"),
+                      "bad_observations": None if nm["mixture"].get("bad_observations") is None else
+                      {"weight": float(nm["mixture"]["bad_observations"]["weight"]),
+                       "scale": float(nm["mixture"]["bad_observations"]["scale"])}}}
+    ok = (nm["sigma_px"] > 0 and all(x > 0 for x in nm["image_scales"]) and nm["mixture"]["weights"]
+          and len(nm["mixture"]["weights"]) == len(nm["mixture"]["scales"])
+          and all(x > 0 for x in nm["mixture"]["weights"] + nm["mixture"]["scales"]))
+    if not ok or not all(math.isfinite(x) for x in [nm["sigma_px"]] + nm["image_scales"]):
+        raise UsageError(f"--noise-from {where}: its noise model is not positive and finite")
+    return nm
+
+
+def _noise_from(args) -> tuple[dict, dict | None] | None:
+    """The noise models an earlier ``mvrank check --json`` recorded (``summary.points.noise_model``, and
+    ``summary.lines.noise_model`` where it tested line tracks by their observations), or None."""
     import json
     if getattr(args, "noise_from", None) is None:
         return None
@@ -119,27 +141,17 @@ def _noise_from(args) -> dict | None:
         raise UsageError("--noise-from reuses the noise model of the test of one observation, not --test track")
     try:
         doc = json.loads(Path(args.noise_from).read_text(encoding="utf-8"))
-        nm = doc["summary"]["points"]["noise_model"]
-        nm = {"sigma_px": float(nm["sigma_px"]), "image_scales": [float(x) for x in nm["image_scales"]],
-              "mixture": {"weights": [float(x) for x in nm["mixture"]["weights"]],
-                          "scales": [float(x) for x in nm["mixture"]["scales"]],
-                          "fit_below": nm["mixture"].get("fit_below"),
-                          "bad_observations": None if nm["mixture"].get("bad_observations") is None else
-                          {"weight": float(nm["mixture"]["bad_observations"]["weight"]),
-                           "scale": float(nm["mixture"]["bad_observations"]["scale"])}}}
+        points = _noise_model(doc["summary"]["points"]["noise_model"], args.noise_from)
+        lines = doc["summary"].get("lines", {}).get("noise_model")
+        lines = None if lines is None else _noise_model(lines, args.noise_from)
     except FileNotFoundError:
         raise UsageError(f"--noise-from {args.noise_from}: no such file") from None
     except (OSError, UnicodeDecodeError, ValueError) as e:
         raise UsageError(f"--noise-from {args.noise_from}: cannot read it as JSON ({e.__class__.__name__})") from None
-    except (KeyError, TypeError):
+    except (KeyError, TypeError, AttributeError):
         raise UsageError(f"--noise-from {args.noise_from}: not the --json output of 'mvrank check --test "
                          "observation' (no summary.points.noise_model)") from None
-    ok = (nm["sigma_px"] > 0 and all(x > 0 for x in nm["image_scales"]) and nm["mixture"]["weights"]
-          and len(nm["mixture"]["weights"]) == len(nm["mixture"]["scales"])
-          and all(x > 0 for x in nm["mixture"]["weights"] + nm["mixture"]["scales"]))
-    if not ok or not all(math.isfinite(x) for x in [nm["sigma_px"]] + nm["image_scales"]):
-        raise UsageError(f"--noise-from {args.noise_from}: its noise model is not positive and finite")
-    return nm
+    return points, lines
 
 
 def _flagged(res: dict) -> int:

@@ -97,18 +97,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="datasets: how many of the worst flagged tracks to list (default: 10)")
     c.add_argument("--json", action="store_true", help="machine-readable output (strict JSON)")
     c.add_argument("--noise", choices=("uniform", "image"), default="uniform", help="datasets: the whole-track "
-                   "test's noise model (line tracks, and point tracks with --test track): one "
+                   "test's noise model (--test track): one "
                    "sigma per kind (uniform, default), or a relative sigma fitted per image and kind, segments' end "
                    "points also scaled by sqrt(median length / length) (image; docs/realdata/noise-models.md)")
-    c.add_argument("--test", choices=("observation", "track"), default="observation", help="datasets: how point "
+    c.add_argument("--test", choices=("observation", "track"), default="observation", help="datasets: how "
                    "tracks are decided: the test of one observation, each observation's w-test of the rank condition "
                    "against the Bonferroni bound over the track, under a noise level per image and a scale mixture "
                    "fitted to the residuals beside a class of bad observations, with each observation's IMAGE_ID, "
                    "POINT2D_IDX, residual, statistic and p-value in --json (observation, default); or the whole "
-                   "track's chi-square test of the rank condition under one Gaussian sigma (track). Line tracks: the "
-                   "whole-track test (docs/realdata/verification.md measures both on real COLMAP models)")
-    c.add_argument("--noise-from", metavar="JSON", help="datasets (the test of one observation): reuse the noise model "
-                   "(sigma, image levels, mixture) that an earlier 'mvrank check --json' recorded, instead of "
+                   "track's chi-square test of the rank condition under one Gaussian sigma (track). Point and line "
+                   "tracks each get their own noise model (docs/realdata/verification.md measures both tests on "
+                   "real COLMAP models, docs/realdata/benchmark.md on the VGG sequences)")
+    c.add_argument("--noise-from", metavar="JSON", help="datasets (the test of one observation): reuse the noise models "
+                   "(sigma, image levels, mixture; the points' and the lines') that an earlier 'mvrank check --json' recorded, instead of "
                    "fitting one (to re-check a filtered model at the noise model of the first run)")
     c.add_argument("--write-filtered", metavar="DIR", help="datasets: write the dataset without what the check "
                    "rejects (a flagged track's suspect observation where leaving it out makes the track consistent, "

@@ -38,7 +38,7 @@ def test_check_of_a_sequence_json_has_every_track_with_its_fields(capsys):
             "suspect_image", "consistent_without_suspect"}
     assert doc["test"] == "observation"                 # the default: points by the test of one observation
     for t in doc["tracks"]:
-        assert set(t) == (base | {"p"} | set(OBSERVATION_FIELDS) if t["kind"] == "point" else base)
+        assert set(t) == base | {"p"} | set(OBSERVATION_FIELDS)          # lines too
         assert t["kind"] in ("point", "line") and t["views"] == sorted(t["views"]) and t["score"] >= 0
         assert t["id"] == t["row"] and t["images"] == [f"house.{v:03d}.P" for v in t["views"]]
         assert t["suspect_view"] is None or (not t["consistent"] and t["suspect_view"] in t["views"])
@@ -149,7 +149,9 @@ def test_the_check_of_a_sequence_is_invariant_to_scaling_a_camera(tmp_path, caps
     assert [(t["kind"], t["row"], t["consistent"], t["suspect_view"]) for t in got["tracks"]] == \
         [(t["kind"], t["row"], t["consistent"], t["suspect_view"]) for t in ref["tracks"]]
     a, b = np.array([t["score"] for t in got["tracks"]]), np.array([t["score"] for t in ref["tracks"]])
-    assert np.allclose(a, b, rtol=1e-8, atol=1e-12), np.max(np.abs(a - b) / np.maximum(b, 1e-300))
+    # rtol 1e-6: the fitted noise model's EM stops where an iteration gains less than a tolerance, which rounding
+    # moves by an iteration (seen: 1.7e-8 on the line tracks, whose few hundred statistics fit their own mixture)
+    assert np.allclose(a, b, rtol=1e-6, atol=1e-12), np.max(np.abs(a - b) / np.maximum(b, 1e-300))
 
 
 SEVERAL = [VGG / "corridor", ROOT / "data" / "colmap" / "model-house-opencv", VGG / "model-house"]

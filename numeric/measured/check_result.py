@@ -108,8 +108,10 @@ class KindSummary:
 
 @dataclass(frozen=True)
 class CheckResult:
-    """A dataset's check (module docstring). ``noise_model`` is the one the test of one observation used (None
-    under the whole-track test): ``mvrank check --noise-from`` and :func:`check`'s ``noise_from`` take it back.
+    """A dataset's check (module docstring). ``noise_model`` is the one the test of one observation used for the
+    point tracks (None under the whole-track test), ``line_noise_model`` the line tracks' (None without line
+    tracks to test): ``mvrank check --noise-from`` and :func:`check`'s ``noise_from`` and ``line_noise_from`` take
+    them back.
     ``tracks`` and ``images`` are built from the result on first use."""
     dataset: str
     test: str
@@ -120,6 +122,7 @@ class CheckResult:
     noise_model: dict | None
     seconds: float
     document: dict = field(repr=False, compare=False)
+    line_noise_model: dict | None = None
 
     @cached_property
     def tracks(self) -> tuple:
@@ -182,7 +185,8 @@ def result_of(res: dict) -> CheckResult:
     test = res.get("test", "track")
     s = res["summary"]
     return CheckResult(res["dataset"], test, res["false_alarm"], _kind(s["points"], test), _kind(s["lines"], "track"),
-                       tuple(res["notes"]), s["points"].get("noise_model"), s["seconds"], res)
+                       tuple(res["notes"]), s["points"].get("noise_model"), s["seconds"], res,
+                       s["lines"].get("noise_model"))
 
 
 def dataset_of(source, name: str | None = None) -> Dataset:
@@ -198,22 +202,24 @@ def dataset_of(source, name: str | None = None) -> Dataset:
 
 
 def check(source, test: str = "observation", false_alarm: float = DEFAULT_FALSE_ALARM,
-          sigma_px: float | None = None, noise_from: dict | None = None, noise: str = "uniform") -> CheckResult:
+          sigma_px: float | None = None, noise_from: dict | None = None, noise: str = "uniform",
+          line_noise_from: dict | None = None) -> CheckResult:
     """Check every track of ``source`` (a ``pycolmap.Reconstruction``, a dataset folder or a Dataset) against
     the rank conditions: ``test="observation"`` the test of one observation, ``"track"`` the whole-track test;
     ``false_alarm`` per track; ``sigma_px`` a noise level to use instead of the one estimated; ``noise_from`` an
-    earlier result's ``noise_model`` (the test of one observation); ``noise`` the whole-track test's noise model
+    earlier result's ``noise_model`` (the test of one observation; ``line_noise_from`` its
+    ``line_noise_model``); ``noise`` the whole-track test's noise model
     (``"uniform"``, ``"image"``: :mod:`numeric.measured.noise_model`). Returns a :class:`CheckResult`."""
     if test not in TESTS:
         raise ValueError(f"test {test!r}: one of {', '.join(TESTS)}")
     if not 0 < false_alarm < 1:
         raise ValueError(f"false_alarm is a probability in (0, 1) (got {false_alarm})")
-    if noise_from is not None and test != "observation":
+    if (noise_from is not None or line_noise_from is not None) and test != "observation":
         raise ValueError("noise_from is the noise model of the test of one observation: give test='observation'")
     ds = dataset_of(source)
     with paused():                       # about 10 containers per track, none in a cycle
         if test == "observation":
             from numeric.measured.observation_check import check as by_observation
-            return result_of(by_observation(ds, false_alarm, noise_from, sigma_px, noise))
+            return result_of(by_observation(ds, false_alarm, noise_from, sigma_px, noise, line_noise_from))
         from numeric.measured.track_check import check_dataset
         return result_of(check_dataset(ds, sigma_px, false_alarm, noise))

@@ -146,6 +146,12 @@ def dense_snooping(f: np.ndarray, J: np.ndarray, width: int) -> tuple[np.ndarray
     ``(N, p, width k)`` with respect to the ``k`` observations' ``width`` coordinates each (unit noise, observation
     ``o``'s coordinates the columns ``width o .. width o + width - 1``), ``W = (J J^T)^+``: ``w``, ``d`` ``(N, k)``
     and the whole ``chi^2 = f^T W f`` ``(N,)`` (module docstring)."""
+    w, d, chi2, _ = _dense(f, J, width)
+    return w, d, chi2
+
+
+def _dense(f: np.ndarray, J: np.ndarray, width: int):
+    """:func:`dense_snooping` with the correction ``delta`` ``(N, k, width)`` as a fourth result."""
     n, p, q = J.shape
     k = q // width
     Wm = np.linalg.pinv(J @ np.swapaxes(J, 1, 2), rcond=1e-12, hermitian=True)
@@ -154,17 +160,24 @@ def dense_snooping(f: np.ndarray, J: np.ndarray, width: int) -> tuple[np.ndarray
     Pi = np.swapaxes(J, 1, 2) @ Wm @ J
     blocks = np.stack([Pi[:, width * o:width * (o + 1), width * o:width * (o + 1)] for o in range(k)], 1)
     w, d = _block_test(delta, blocks)
-    return w, d, np.einsum("np,np->n", f, Wf)
+    return w, d, np.einsum("np,np->n", f, Wf), delta
 
 
-def line_snooping(s: np.ndarray, V: TrackViews) -> tuple[np.ndarray, np.ndarray]:
-    """``(w, d)`` ``(N, k)`` of line tracks ``s`` ``(N, k, 4)`` (``k >= 3``) from the rank condition of ``M_l``
+def line_tests(s: np.ndarray, V: TrackViews):
+    """``(w, d, chi2, delta)`` of line tracks ``s`` ``(N, k, 4)`` (``k >= 3``) from the rank condition of ``M_l``
     (23), by :func:`dense_snooping` on its linearisation at reference 0 (each segment's four end-point coordinates
-    one observation; generically ``d_o = 2``, the end points' distances to the line)."""
+    one observation; generically ``d_o = 2``, the end points' distances to the line): the w-tests and degrees of
+    freedom ``(N, k)``, the track's ``chi^2`` ``(N,)`` (``2k - 4`` degrees) and the correction ``delta`` of the end
+    points ``(N, k, 4)`` (px)."""
     from numeric.measured.track_scores import _line_derivative, _line_system
     M, own, ref, kernel = _line_system(s, V)
     f, J = linearised(M, _line_derivative(own, ref), 1, kernel)
-    w, d, _ = dense_snooping(f, J, 4)
+    return _dense(f, J, 4)
+
+
+def line_snooping(s: np.ndarray, V: TrackViews) -> tuple[np.ndarray, np.ndarray]:
+    """``(w, d)`` ``(N, k)`` of line tracks: :func:`line_tests`."""
+    w, d, _, _ = line_tests(s, V)
     return w, d
 
 

@@ -178,17 +178,17 @@ def reweighted(ds: Dataset, kind: str, gs: list[Group], noise: str) -> tuple[lis
 
 
 def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEFAULT_FALSE_ALARM,
-                  noise: str = "uniform", points: tuple | None = None) -> dict:
+                  noise: str = "uniform", points: tuple | None = None, lines: tuple | None = None) -> dict:
     """Every track's score, verdict and suspect view; the summary per kind and per image (module docstring).
 
     Each track record names the dataset's own identities: ``id`` (COLMAP: POINT3D_ID; VGG: the match file's row,
     as ``row``) and ``images`` (image names, parallel to ``views``). ``chi2`` is normalised by ``sigma^2`` (a
     chi-square value with ``dof`` degrees of freedom under the noise model), ``score`` is in pixels.
 
-    ``points``: the point tracks already decided by another test, as ``(records, summary, per-track (views,
-    flagged, suspect view))`` (:func:`numeric.measured.observation_check.point_records`, the test of one
-    observation: ``score`` is ``-log10 p``, each record carries its observations, the summary the noise model);
-    line tracks keep the whole-track test."""
+    ``points``, ``lines``: the tracks of that kind already decided by another test, as ``(records, summary,
+    per-track (views, flagged, suspect view))`` (:func:`numeric.measured.observation_check.records`, the test of
+    one observation: ``score`` is ``-log10 p``, each record carries its observations, the summary the noise
+    model); a kind not given is decided here by the whole-track test."""
     t0 = time.perf_counter()
     tracks, summary = [], {}
     per_image = {"observations": np.zeros(ds.m, int), "flagged": np.zeros(ds.m, int), "suspect": np.zeros(ds.m, int)}
@@ -207,8 +207,11 @@ def check_dataset(ds: Dataset, sigma_px: float | None = None, alpha: float = DEF
                 per_image["suspect"][s_] += 1
         nm = summary["points"]["noise_model"]
         image_sigma = [nm["sigma_px"] * x for x in nm["image_scales"]]
+    if lines is not None:
+        tracks += lines[0]
+        summary["lines"] = lines[1]
     for kind in ("point", "line"):
-        if kind == "point" and points is not None:
+        if (points if kind == "point" else lines) is not None:
             continue
         total = len(ds.point_tracks if kind == "point" else ds.line_tracks)
         gs, scales = reweighted(ds, kind, groups(ds, kind), noise)
@@ -283,12 +286,10 @@ HIGH_SHARE = 5          # a flagged share this many times the false-alarm rate i
 
 
 def worst(res: dict, n: int = 10) -> list[dict]:
-    """The flagged tracks with the largest score (the RMS pixel residual printed), infinite first; under the test
-    of one observation the points first (their score is ``-log10 p``, not pixels)."""
+    """The flagged tracks with the largest score (the RMS pixel residual under the whole-track test, ``-log10 p``
+    under the test of one observation, points and lines alike), infinite first."""
     flagged = [t for t in res["tracks"] if not t["consistent"]]
-    first = (lambda t: t["kind"] != "point") if res.get("test") == "observation" else (lambda t: 0)
-    return sorted(flagged, key=lambda t: (first(t), -np.inf if t["score"] is None else -t["score"], t["kind"],
-                                          t["row"]))[:n]
+    return sorted(flagged, key=lambda t: (-np.inf if t["score"] is None else -t["score"], t["kind"], t["row"]))[:n]
 
 
 def _suspect_text(t: dict) -> str:
@@ -306,9 +307,9 @@ def render(res: dict, top: int = 10) -> str:
     alpha = res["false_alarm"]
     observation = res.get("test") == "observation"
     out = [f"{res['dataset']}: {res['views']} views; false-alarm rate {alpha:g} per track "
-           + ("(points: the test of one observation, the largest w-test of the rank condition over the track "
-              "against the Bonferroni bound, under a noise level per image and a scale mixture fitted to the "
-              "residuals; lines: chi-square test of the rank condition)" if observation else
+           + ("(the test of one observation: the largest w-test of the rank condition over the track against "
+              "the Bonferroni bound, under a noise level per image and a scale mixture fitted to the residuals, "
+              "points and lines each their own)" if observation else
               "(chi-square test of the rank condition under Gaussian pixel noise)")]
     out += [f"note: {n}" for n in res["notes"]]
     high = []
@@ -329,14 +330,17 @@ def render(res: dict, top: int = 10) -> str:
                    f"{np.median(sig_img):.3g} px, from {min(sig_img):.3g} to {max(sig_img):.3g} px over "
                    f"{len(sig_img)} images")
     if observation:
-        mix = s["points"]["noise_model"]["mixture"]
-        out.append("noise model (points): w / sigma^2 ~ " + " + ".join(
-            f"{p:.3g} x {sc:.3g} chi^2" for p, sc in zip(mix["weights"], mix["scales"]))
-            + (f" (fitted below {mix['fit_below']:.3g})" if mix["fit_below"] is not None else "")
-            + (f"; bad observations {bad['weight']:.3g} x {bad['scale']:.3g} chi^2, not part of the null"
-               if (bad := mix.get("bad_observations")) else "")
-            + f", sigma {s['points']['noise_model']['sigma_px']:.3g} px times each image's level")
-        high = [(kind, share) for kind, share in high if kind != "points"]
+        for kind in ("points", "lines"):
+            if "noise_model" not in s[kind]:
+                continue
+            mix = s[kind]["noise_model"]["mixture"]
+            out.append(f"noise model ({kind}): w / sigma^2 ~ " + " + ".join(
+                f"{p:.3g} x {sc:.3g} chi^2" for p, sc in zip(mix["weights"], mix["scales"]))
+                + (f" (fitted below {mix['fit_below']:.3g})" if mix["fit_below"] is not None else "")
+                + (f"; bad observations {bad['weight']:.3g} x {bad['scale']:.3g} chi^2, not part of the null"
+                   if (bad := mix.get("bad_observations")) else "")
+                + f", sigma {s[kind]['noise_model']['sigma_px']:.3g} px times each image's level")
+        high = [(kind, share) for kind, share in high if "noise_model" not in s[kind]]
     for kind, share in high:
         out.append(f"warning: {100 * share:.1f} % of the {kind} are flagged at a nominal {100 * alpha:g} %: the "
                    "residuals have a heavier tail than one Gaussian sigma (the median estimate) allows: noise that "
@@ -350,11 +354,11 @@ def render(res: dict, top: int = 10) -> str:
     w = worst(res, top)
     if w:
         out.append(f"the {len(w)} flagged tracks with the largest score (score = "
-                   + ("-log10 p of the track's test for points, " if observation else "")
-                   + "RMS pixel residual left by the rank condition" + (" for lines" if observation else "")
+                   + ("-log10 p of the track's test" if observation else
+                      "RMS pixel residual left by the rank condition")
                    + "; id = the dataset's point id or match-file row):")
         for t in w:
-            unit = "" if observation and t["kind"] == "point" else " px"
+            unit = "" if observation else " px"
             score = "inf" if t["score"] is None else f"{t['score']:.3g}{unit}"
             out.append(f"  {t['kind']} {t['id']}: {len(t['views'])} images, score {score}; suspect "
                        + _suspect_text(t))
