@@ -135,6 +135,14 @@ def _benchmark(stat: str) -> str:
         "false-alarms": lambda: _pct_span([r["rank_nominal"]["false_alarm"] for r in rows]),
         "suspect": lambda: _pct_span([suspect(r) for r in rows if r["mismatch"] != "epipolar" and suspect(r) is not None]),
         "suspect-epipolar": lambda: _pct_span([suspect(r) for r in rows if r["mismatch"] == "epipolar"]),
+        "w-false-alarms-points": lambda: _pct_span([r["w_test_nominal"]["false_alarm"] for r in rows
+                                                    if r["kind"] == "point"]),
+        "w-false-alarms-lines": lambda: _pct_span([r["w_test_nominal"]["false_alarm"] for r in rows
+                                                   if r["kind"] == "line"]),
+        "w-suspect": lambda: _pct_span([r["w_test_suspect"]["planted_view_named"] for r in rows
+                                        if r["mismatch"] != "epipolar" and r["w_test_suspect"]["tracks"]]),
+        "w-beats-rank-nearest": lambda: f"{sum(_better_w(r) for r in rows if r['mismatch'] == 'nearest')} of "
+                                        f"{sum(r['mismatch'] == 'nearest' for r in rows)}",
         "naive-lines-nearest": lambda: _span([r["methods"]["naive"]["auc"] for r in rows
                                               if (r["kind"], r["mismatch"]) == ("line", "nearest")]),
         "house-epipolar-rank": lambda: f"{_row(rows, 'model-house', 'point', 'epipolar')['methods']['rank']['auc']:.3f}",
@@ -143,6 +151,11 @@ def _benchmark(stat: str) -> str:
                                                for t in b["transfer"] if t["kind"] == "point"]),
     }
     return out[stat]()
+
+
+def _better_w(r) -> bool:
+    """The test of one observation detects more at 1 % false alarm than the whole-track statistic on this row."""
+    return r["methods"]["w-test"]["detection_at_1pct"] > r["methods"]["rank"]["detection_at_1pct"]
 
 
 def _row(rows, dataset, kind, mismatch):

@@ -18,6 +18,10 @@ that replicate's tracks (clean and planted, as :func:`numeric.measured.track_che
 * ``rank``      — the default rank statistic of ``mvrank check``, computed as the check computes it (reference 0,
   the noise level from those values, lines refined near and above the threshold: :func:`numeric.measured.track_check.decided`),
   ranked by its chi-square p-value (``D`` differs between tracks);
+* ``w-test``    — the test of one observation of ``mvrank check`` (:func:`numeric.measured.observation_check.tests_of`:
+  the largest w-test over the track against the Bonferroni bound, under levels per image and the scale mixture
+  fitted to the replicate's statistics), ranked by ``-log p``; its decision at the nominal rate and its suspect
+  view (:func:`numeric.measured.observation_check.suspects`) are reported beside ``rank``'s;
 * ``naive``     — ``sigma_2 / sigma_1`` of the paper's ``M_p`` / ``M_l`` with unit images;
 * ``gold``      — maximum-likelihood triangulation (:func:`numeric.measured.track_scores.gold_points`, ``gold_lines``), ranked
   by its chi-square p-value;
@@ -38,12 +42,13 @@ import numpy as np
 from scipy.stats import chi2 as chi2_dist, rankdata
 
 from numeric.measured.dataset import Dataset
+from numeric.measured.observation_check import suspects as w_suspects, tests_of
 from numeric.measured.track_check import Group, decided, estimate_sigma, groups, statistic, suspects, threshold
 from numeric.measured.track_scores import TrackViews, gold_lines, gold_points, naive_lines, naive_points, sampson_pairs
 
 MIN_SHIFT_PX = 3.0
 MISMATCHES = {"point": ("random", "nearest", "epipolar"), "line": ("random", "nearest")}
-METHODS = {"point": ("rank", "naive", "gold", "sampson"), "line": ("rank", "naive", "gold")}
+METHODS = {"point": ("rank", "w-test", "naive", "gold", "sampson"), "line": ("rank", "w-test", "naive", "gold")}
 FALSE_ALARM = 0.01
 
 
@@ -172,6 +177,7 @@ def run_kind(ds: Dataset, ds_index: int, kind: str, how: str, seed: int, share: 
     gs = [g for g in groups(ds, kind) if g.k >= 3]
     methods = METHODS[kind]
     pool = Pool({m: [] for m in methods}, {m: [] for m in methods}, [], [], [], [], {m: 0.0 for m in methods})
+    w_fa, w_det, w_hit = [], [], []
     kind_id, how_id = ("point", "line").index(kind), MISMATCHES["point"].index(how)
     for rep in range(replicates):
         rng = np.random.default_rng(np.random.SeedSequence([seed, ds_index, kind_id, how_id, rep]))
@@ -184,7 +190,7 @@ def run_kind(ds: Dataset, ds_index: int, kind: str, how: str, seed: int, share: 
             meas = np.concatenate([g.meas[clean], meas_p])
             V = TrackViews.concat([g.V.rows(clean), g.V.rows(draw)])
             sc, secs = scores(kind, meas, V)
-            for m in methods:
+            for m in secs:
                 pool.seconds[m] += secs[m]
             pool.tracks += len(meas)
             per_group.append((g, clean, draw, planted, info, sc, meas, V))
@@ -196,9 +202,21 @@ def run_kind(ds: Dataset, ds_index: int, kind: str, how: str, seed: int, share: 
                 t = time.perf_counter()
                 pg[5]["rank"] = decided(kind, pg[6], pg[7], sigma["rank"], FALSE_ALARM)
                 pool.seconds["rank"] += time.perf_counter() - t
-        for g, clean, draw, planted, info, sc, meas, V in per_group:
+        t = time.perf_counter()
+        wt, levels = tests_of(kind, [Group(kind, np.concatenate([g.rows[c], g.rows[dr]]),
+                                      np.concatenate([g.views[c], g.views[dr]]), meas, V)
+                                for g, c, dr, _, _, _, meas, V in per_group], ds.m)
+        pool.seconds["w-test"] += time.perf_counter() - t
+        for (g, clean, draw, planted, info, sc, meas, V), w in zip(per_group, wt):
             nc = len(clean)
             d = sc["rank"][1]
+            sc["w-test"] = -w.logp
+            flag_w = w.logp < np.log(FALSE_ALARM)
+            w_fa.append(flag_w[:nc])
+            w_det.append(flag_w[nc:])
+            if len(draw) and g.k >= 4 - (kind == "point"):
+                j, _ = w_suspects(w, np.arange(nc, nc + len(draw)), levels, FALSE_ALARM)
+                w_hit.append(w.group.views[nc:][np.arange(len(j)), j] == planted)
             for m in methods:
                 val = _pvalue_score(sc[m][0], d, sigma[m]) if m in ("rank", "gold") else sc[m]
                 pool.neg[m].append(val[:nc])
@@ -223,6 +241,11 @@ def run_kind(ds: Dataset, ds_index: int, kind: str, how: str, seed: int, share: 
                            "detection": float(np.mean(np.concatenate(pool.nominal_det)))}
     hits = np.concatenate(pool.suspect_hit) if pool.suspect_hit else np.zeros(0, bool)
     row["suspect"] = {"tracks": int(len(hits)), "planted_view_named": float(hits.mean()) if len(hits) else None}
+    row["w_test_nominal"] = {"false_alarm": float(np.mean(np.concatenate(w_fa))),
+                             "detection": float(np.mean(np.concatenate(w_det)))}
+    hits = np.concatenate(w_hit) if w_hit else np.zeros(0, bool)
+    row["w_test_suspect"] = {"tracks": int(len(hits)),
+                             "planted_view_named": float(hits.mean()) if len(hits) else None}
     row["median_shift_px"] = float(np.median(np.concatenate(pool.shift))) if pool.shift else None
     if keep_scores:
         row["_scores"] = {m: (np.concatenate(pool.neg[m]), np.concatenate(pool.pos[m])) for m in methods}
