@@ -45,7 +45,7 @@ from mvrank.output import strict_json, write_atomically  # noqa: E402
 from numeric.measured import anchors, planting, residual_mixture  # noqa: E402
 from numeric.measured.colmap_model import from_reconstruction  # noqa: E402
 from numeric.measured.mismatch import auc  # noqa: E402
-from numeric.measured.observation_check import test_points  # noqa: E402
+from numeric.measured.observation_check import suspects, test_points  # noqa: E402
 from numeric.measured.track_check import chi2_dist  # noqa: E402
 
 REAL = ROOT.parent / "shared" / "data" / "colmap-real"
@@ -75,9 +75,12 @@ def mvrank_scores(ds, noise: str, model=None) -> dict:
         g = t.group
         out["ids"].append(ds.point_ids[g.rows])
         out["score"].append(-t.logp)
-        j = np.argmin(np.where(t.d > 0, t.logp_obs, np.inf), axis=1)
-        out["suspect_view"].append(g.views[np.arange(len(j)), j] if g.k > 2 else np.full(len(j), -1))
-        out["k"].append(np.full(len(j), g.k))
+        if g.k > 2:                  # the suspect the check names (observation_check.suspects), for every track
+            j, _ = suspects(t, np.arange(len(g.rows)), levels, FALSE_ALARM)
+            out["suspect_view"].append(g.views[np.arange(len(j)), j])
+        else:
+            out["suspect_view"].append(np.full(len(g.rows), -1))
+        out["k"].append(np.full(len(g.rows), g.k))
         out["chi2_score"].append(-_logsf_chi2(t.chi2, t.dof))
     return {k: np.concatenate(v) for k, v in out.items()}, levels
 
