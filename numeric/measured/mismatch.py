@@ -43,7 +43,8 @@ from scipy.stats import chi2 as chi2_dist, rankdata
 
 from numeric.measured.dataset import Dataset
 from numeric.measured.observation_check import suspects as w_suspects, tests_of
-from numeric.measured.track_check import Group, decided, estimate_sigma, groups, statistic, suspects, threshold
+from numeric.measured.track_check import (MIN_VIEWS, Group, decided, estimate_sigma, groups, statistic, suspects,
+                                          threshold)
 from numeric.measured.track_scores import TrackViews, gold_lines, gold_points, naive_lines, naive_points, sampson_pairs
 
 MIN_SHIFT_PX = 3.0
@@ -158,16 +159,29 @@ def _pvalue_score(chi2: np.ndarray, dof: np.ndarray, sigma: float) -> np.ndarray
     return -chi2_dist.logsf(chi2 / sigma ** 2, dof)
 
 
+DECIDERS = ("rank", "w-test")   # the methods whose decision at the nominal rate and suspect view are reported
+
+
 @dataclass
 class Pool:
+    """Pooled replicates: each method's scores of the negatives and positives, each decider's flags on them and
+    whether its suspect view is the planted one, the planted shifts, seconds per method and tracks scored."""
     neg: dict
     pos: dict
-    nominal_fa: list
-    nominal_det: list
-    suspect_hit: list
+    nominal_fa: dict
+    nominal_det: dict
+    suspect_hit: dict
     shift: list
     seconds: dict
     tracks: int = 0
+
+    def nominal(self, m: str) -> dict:
+        return {"false_alarm": float(np.mean(np.concatenate(self.nominal_fa[m]))),
+                "detection": float(np.mean(np.concatenate(self.nominal_det[m])))}
+
+    def suspect(self, m: str) -> dict:
+        hits = np.concatenate(self.suspect_hit[m]) if self.suspect_hit[m] else np.zeros(0, bool)
+        return {"tracks": int(len(hits)), "planted_view_named": float(hits.mean()) if len(hits) else None}
 
 
 def run_kind(ds: Dataset, ds_index: int, kind: str, how: str, seed: int, share: float, replicates: int,
@@ -176,8 +190,8 @@ def run_kind(ds: Dataset, ds_index: int, kind: str, how: str, seed: int, share: 
     every method's pooled scores of the negatives and positives under ``_scores``, for ROC curves)."""
     gs = [g for g in groups(ds, kind) if g.k >= 3]
     methods = METHODS[kind]
-    pool = Pool({m: [] for m in methods}, {m: [] for m in methods}, [], [], [], [], {m: 0.0 for m in methods})
-    w_fa, w_det, w_hit = [], [], []
+    per = lambda: {m: [] for m in DECIDERS}  # noqa: E731
+    pool = Pool({m: [] for m in methods}, {m: [] for m in methods}, per(), per(), per(), [], {m: 0.0 for m in methods})
     kind_id, how_id = ("point", "line").index(kind), MISMATCHES["point"].index(how)
     for rep in range(replicates):
         rng = np.random.default_rng(np.random.SeedSequence([seed, ds_index, kind_id, how_id, rep]))
@@ -211,25 +225,22 @@ def run_kind(ds: Dataset, ds_index: int, kind: str, how: str, seed: int, share: 
             nc = len(clean)
             d = sc["rank"][1]
             sc["w-test"] = -w.logp
-            flag_w = w.logp < np.log(FALSE_ALARM)
-            w_fa.append(flag_w[:nc])
-            w_det.append(flag_w[nc:])
-            if len(draw) and g.k >= 4 - (kind == "point"):
-                j, _ = w_suspects(w, np.arange(nc, nc + len(draw)), levels, FALSE_ALARM)
-                w_hit.append(w.group.views[nc:][np.arange(len(j)), j] == planted)
             for m in methods:
                 val = _pvalue_score(sc[m][0], d, sigma[m]) if m in ("rank", "gold") else sc[m]
                 pool.neg[m].append(val[:nc])
                 pool.pos[m].append(val[nc:])
-            z = sc["rank"][0] / sigma["rank"] ** 2
-            flag = ~(z <= threshold(d, FALSE_ALARM))
-            pool.nominal_fa.append(flag[:nc])
-            pool.nominal_det.append(flag[nc:])
+            flags = {"rank": ~(sc["rank"][0] / sigma["rank"] ** 2 <= threshold(d, FALSE_ALARM)),
+                     "w-test": w.logp < np.log(FALSE_ALARM)}
+            for m in DECIDERS:
+                pool.nominal_fa[m].append(flags[m][:nc])
+                pool.nominal_det[m].append(flags[m][nc:])
             pool.shift.append(info)
-            if len(draw) and g.k >= 4 - (kind == "point"):
+            if len(draw) and g.k > MIN_VIEWS[kind]:                  # one view fewer must still constrain
                 grp = Group(kind, np.zeros(len(draw), int), g.views[draw], meas[nc:], V.rows(slice(nc, None)))
                 sv, _ = suspects(grp, np.arange(len(draw)), sigma["rank"], FALSE_ALARM)
-                pool.suspect_hit.append(sv == planted)
+                pool.suspect_hit["rank"].append(sv == planted)
+                j, _ = w_suspects(w, np.arange(nc, nc + len(draw)), levels, FALSE_ALARM)
+                pool.suspect_hit["w-test"].append(w.group.views[nc:][np.arange(len(j)), j] == planted)
     row = {"methods": {}}
     for m in methods:
         neg, pos = np.concatenate(pool.neg[m]), np.concatenate(pool.pos[m])
@@ -237,15 +248,8 @@ def run_kind(ds: Dataset, ds_index: int, kind: str, how: str, seed: int, share: 
     row["_us_per_track"] = {m: 1e6 * pool.seconds[m] / max(pool.tracks, 1) for m in methods}
     row["negatives"] = int(sum(len(a) for a in pool.neg["rank"]))
     row["positives"] = int(sum(len(a) for a in pool.pos["rank"]))
-    row["rank_nominal"] = {"false_alarm": float(np.mean(np.concatenate(pool.nominal_fa))),
-                           "detection": float(np.mean(np.concatenate(pool.nominal_det)))}
-    hits = np.concatenate(pool.suspect_hit) if pool.suspect_hit else np.zeros(0, bool)
-    row["suspect"] = {"tracks": int(len(hits)), "planted_view_named": float(hits.mean()) if len(hits) else None}
-    row["w_test_nominal"] = {"false_alarm": float(np.mean(np.concatenate(w_fa))),
-                             "detection": float(np.mean(np.concatenate(w_det)))}
-    hits = np.concatenate(w_hit) if w_hit else np.zeros(0, bool)
-    row["w_test_suspect"] = {"tracks": int(len(hits)),
-                             "planted_view_named": float(hits.mean()) if len(hits) else None}
+    row["rank_nominal"], row["suspect"] = pool.nominal("rank"), pool.suspect("rank")
+    row["w_test_nominal"], row["w_test_suspect"] = pool.nominal("w-test"), pool.suspect("w-test")
     row["median_shift_px"] = float(np.median(np.concatenate(pool.shift))) if pool.shift else None
     if keep_scores:
         row["_scores"] = {m: (np.concatenate(pool.neg[m]), np.concatenate(pool.pos[m])) for m in methods}
