@@ -1,4 +1,4 @@
-"""Every observation of a dataset's point tracks tested alone: the w-test of :mod:`numeric.measured.snooping` under a
+"""Every observation of a dataset's point and line tracks tested alone (each kind on its own): the w-test of :mod:`numeric.measured.snooping` under a
 noise level per image and the scale mixture of :mod:`numeric.measured.residual_mixture`.
 
 1. Each observation's ``w_o`` at unit weights; each image's level ``sigma_v^2`` is the median over its
@@ -22,7 +22,7 @@ from numeric.measured.dataset import Dataset
 from numeric.measured.noise_model import weighted
 from numeric.measured.residual_mixture import GAUSSIAN, ScaleMixture, fit
 from numeric.measured.snooping import POINT_PASSES, bonferroni, line_tests, point_tests
-from numeric.measured.track_check import Group, chi2_dist, groups
+from numeric.measured.track_check import MIN_VIEWS, Group, chi2_dist, groups, norm_at_views
 
 NOISE = ("mixture", "gaussian")
 
@@ -32,8 +32,9 @@ class GroupTests:
     """The tests of one group of tracks seen in ``k`` views: the w-test statistics ``w`` (units of ``sigma^2``)
     and degrees of freedom ``d`` ``(N, k)``, each observation's ``log p_o``, the track's ``log p`` of the largest,
     its whole statistic ``chi2`` (units of ``sigma^2``) with ``dof``, and each observation's residual ``(N, k)``
-    in px: the length of its correction onto the rank condition (the reprojection error of the triangulated point,
-    :func:`numeric.measured.snooping.point_tests`)."""
+    in px: the length of its correction onto the rank condition (a point's reprojection error at the triangulated
+    point, :func:`numeric.measured.snooping.point_tests`; a segment's end points' correction,
+    :func:`numeric.measured.snooping.line_tests`)."""
     group: Group
     z: np.ndarray
     d: np.ndarray
@@ -54,27 +55,24 @@ class NoiseLevels:
 
 
 def _median_level(ws, ds_) -> float:
+    """The global ``sigma^2``: the median of ``w_o / F_{d_o}^{-1}(1/2)`` over every tested observation (1 where
+    there is none)."""
     z = np.concatenate([(w / chi2_dist.ppf(0.5, np.maximum(d, 1)))[d > 0] for w, d in zip(ws, ds_)])
     return float(np.median(z)) if len(z) else 1.0
 
 
 def _image_levels(first, gs, m: int) -> np.ndarray:
     """Each image's relative level (geometric mean 1): the square root of the median over its observations of
-    ``w_o / F_{d_o}^{-1}(1/2)`` at unit weights (``first``: each group's ``(w, d)``), 1 for an image with fewer than
-    5 tested observations."""
+    ``w_o / F_{d_o}^{-1}(1/2)`` at unit weights (``first``: each group's ``(w, d)``; gathered per image by
+    :func:`numeric.measured.track_check.norm_at_views`), 1 for an image with fewer than 5 tested observations."""
     lev = np.ones(m)
     if first:
-        w = np.concatenate([a[0].ravel() for a in first])
-        d = np.concatenate([a[1].ravel() for a in first])
-        v = np.concatenate([g.views.ravel() for g in gs])
-        z = np.where(d > 0, w / chi2_dist.ppf(0.5, np.maximum(d, 1)), np.nan)
-        ok = np.isfinite(z)
-        order = np.argsort(v[ok], kind="stable")
-        vs, zs = v[ok][order], z[ok][order]
-        edge = np.searchsorted(vs, np.arange(m + 1))
-        for view in range(m):
-            if edge[view + 1] - edge[view] >= 5:
-                lev[view] = np.sqrt(np.median(zs[edge[view]:edge[view + 1]]))
+        at = [[] for _ in range(m)]
+        for (w, d, *_), g in zip(first, gs):
+            norm_at_views(at, g.views.ravel(), np.where(d > 0, w / chi2_dist.ppf(0.5, np.maximum(d, 1)), np.nan).ravel())
+        for view, z in enumerate(at):
+            if len(z) >= 5:
+                lev[view] = np.sqrt(np.median(z))
         lev = lev / np.exp(np.mean(np.log(lev)))
     return lev
 
@@ -97,6 +95,17 @@ def _decided(tests: list, noise: str, model: ScaleMixture | None, sigma_px: floa
     return out, NoiseLevels(float(np.sqrt(s2)), tuple(float(x) for x in image_scales), model)
 
 
+def _kind_tests(kind: str, meas: np.ndarray, V, start: np.ndarray | None = None):
+    """``(w, d, chi2, delta, dof)`` of tracks of ``kind``: :func:`numeric.measured.snooping.point_tests` (the last
+    ``POINT_PASSES - 1`` passes from ``start``, or all from the data) with ``2k - 3`` degrees of freedom, or
+    :func:`numeric.measured.snooping.line_tests` with ``2k - 4``."""
+    k = meas.shape[1]
+    if kind == "point":
+        passes = POINT_PASSES if start is None else POINT_PASSES - 1
+        return (*point_tests(meas, V, passes=passes, start=start), 2 * k - 3)
+    return (*line_tests(meas, V), 2 * k - 4)
+
+
 def tests_of(kind: str, gs: list[Group], m: int, noise: str = "mixture", model: ScaleMixture | None = None,
              sigma_px: float | None = None, image_scales=None) -> tuple[list[GroupTests], NoiseLevels]:
     """The observation tests of the groups ``gs`` of tracks of ``kind`` in a dataset of ``m`` views (module
@@ -114,12 +123,8 @@ def tests_of(kind: str, gs: list[Group], m: int, noise: str = "mixture", model: 
     for g, f in zip(gs, first):
         sv = image_scales[g.views]
         meas, V = weighted(g.meas, g.V, sv)
-        if kind == "point":
-            w, d, c, delta = point_tests(meas, V, passes=POINT_PASSES - 1, start=(g.meas + f[3]) / sv[..., None])
-            dof = 2 * g.k - 3
-        else:
-            w, d, c, delta = line_tests(meas, V)
-            dof = 2 * g.k - 4
+        start = (g.meas + f[3]) / sv[..., None] if kind == "point" else None
+        w, d, c, delta, dof = _kind_tests(kind, meas, V, start)
         tests.append((g, w, d, c, dof, np.linalg.norm(delta, axis=-1) * sv))
     return _decided(tests, noise, model, sigma_px, image_scales)
 
@@ -150,12 +155,7 @@ def without(t: GroupTests, idx: np.ndarray, drop: np.ndarray, levels: NoiseLevel
     meas = g.meas[rows, order]
     sv = np.asarray(levels.image_scales)[g.views[rows, order]]
     meas, V = weighted(meas, V, sv)
-    if g.kind == "point":
-        w, d, c, _ = point_tests(meas, V)
-        dof = 2 * (g.k - 1) - 3
-    else:
-        w, d, c, _ = line_tests(meas, V)
-        dof = 2 * (g.k - 1) - 4
+    w, d, c, _, dof = _kind_tests(g.kind, meas, V)
     s2 = levels.sigma_px ** 2
     return bonferroni(levels.model.logsf(w / s2, d), d, dof), c / s2
 
@@ -201,7 +201,7 @@ def observation_ids(ds: Dataset, g: Group) -> tuple[np.ndarray, np.ndarray]:
 
 LOG10 = np.log(10.0)
 # per observation, parallel to a record's "views" and "images": COLMAP's IMAGE_ID and POINT2D_IDX (-1 and the
-# corner's index for another layout), the residual (px), the w-test statistic (units of sigma^2), its degrees of
+# corner's or segment's index for another layout), the residual (px), the w-test statistic (units of sigma^2), its degrees of
 # freedom and p-value
 OBSERVATION_FIELDS = ("image_ids", "point2D_idx", "residual_px", "w", "w_dof", "p_obs")
 
@@ -221,7 +221,7 @@ def records(ds: Dataset, kind: str, alpha: float, noise: str = "mixture", noise_
         tests, levels = run(ds, noise, sigma_px=sigma_px)
     names = [ds.image_name(v) for v in range(ds.m)]
     ids = ds.point_ids if kind == "point" else ds.line_ids
-    fewest = 3 if kind == "point" else 4                       # views to leave one out and still test the rest
+    fewest = MIN_VIEWS[kind] + 1                               # views to leave one out and still test the rest
     out, per_track, flagged_n = [], [], 0
     for t in tests:
         g = t.group
