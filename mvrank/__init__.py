@@ -1,11 +1,10 @@
-"""The ``mvrank`` console command (see ``mvrank --help``), and :func:`check`, the check of a COLMAP model in memory or
-of a dataset folder from Python."""
+"""The ``mvrank`` console command (see ``mvrank --help``), and ``mvrank.check``, the check of a COLMAP model in
+memory or of a dataset folder from Python: :func:`numeric.measured.check_result.check` itself, imported on first
+use so that the command's start-up does not load it."""
 
 
-def check(source, test: str = "observation", false_alarm: float = 0.01, sigma_px: float | None = None,
-          noise_from: dict | None = None, noise: str = "uniform"):
-    """Check every track of ``source`` (a ``pycolmap.Reconstruction``, a dataset folder or a Dataset) against the
-    rank conditions; returns a typed, frozen result with ``to_json()``
-    (:func:`numeric.measured.check_result.check`, whose module docstring has an example)."""
-    from numeric.measured.check_result import check as _check
-    return _check(source, test, false_alarm, sigma_px, noise_from, noise)
+def __getattr__(name: str):
+    if name == "check":
+        from numeric.measured.check_result import check
+        return check
+    raise AttributeError(f"module 'mvrank' has no attribute {name!r}")
