@@ -46,9 +46,10 @@ TESTS = ("observation", "track")
 
 @dataclass(frozen=True)
 class Observation:
-    """One observation of a point track: its image, COLMAP's IMAGE_ID and POINT2D_IDX (``-1`` and the corner's
-    index for another layout), its residual (px: its reprojection error at the fit of the rank condition), its
-    w-test statistic (units of ``sigma^2``), degrees of freedom and p-value."""
+    """One observation of a track: its image, COLMAP's IMAGE_ID and POINT2D_IDX (``-1`` and the corner's or
+    segment's index for another layout), its residual (px: a point's reprojection error at the fit of the rank
+    condition, a segment's end-point correction), its w-test statistic (units of ``sigma^2``), degrees of freedom
+    and p-value."""
     image: str
     image_id: int
     point2D_idx: int

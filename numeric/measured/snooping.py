@@ -23,8 +23,9 @@ without ``o`` (``D - d_o`` degrees of freedom). A point in 2 views has ``D = 1``
 The track's test of one bad observation is ``max_o w_o`` against the Bonferroni bound: its p-value is at most
 ``min(1, n_o min_o p_o)`` over the ``n_o`` observations with ``d_o > 0`` (``p_o`` the p-value of ``w_o``), so the
 false-alarm rate is at most the nominal one at every track length (measured on simulated tracks of 2 to 120 views
-in ``tests/test_snooping.py``). The observation of largest ``w_o`` is the track's suspect; without it the track's
-statistic is ``chi^2 - w_o``.
+in ``tests/test_snooping.py``). The observation of largest ``w_o`` carries most of the
+statistic; to first order the track's statistic without it is ``chi^2 - w_o`` (the check names its suspect by
+refitting the track without each candidate: :func:`numeric.measured.observation_check.suspects`).
 
 :func:`point_snooping` is the closed form for points (the notation of
 :func:`numeric.measured.track_scores.rank_points`, ``O(k)`` per track); :func:`dense_snooping` the same from any
