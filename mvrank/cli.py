@@ -143,13 +143,20 @@ def build_parser() -> argparse.ArgumentParser:
                         "structure against its 3-D points after a similarity alignment.")
     rc.add_argument("dataset", help="dataset directory (the VGG layout or a COLMAP model, binary or text)")
     rc.add_argument("--method", choices=("all",) + RECONSTRUCT_METHODS, default="all",
-                    help="eight-point (pairwise, reference to each view), points (Algorithm 1, points only), mixed "
-                    "(Algorithm 1 with free lines and the point-on-line incidences found in the data; skipped without "
-                    "lines), incremental (every view posed from the view graph by resection), bundle-adjustment "
-                    "(points and lines, Huber loss, from the start of least cost: points or incremental); default: "
-                    "all. A method that fails is reported with its reason; the others are kept")
+                    help="eight-point (pairwise, reference to each view), incremental (the view graph's initial pair, "
+                    "every view it connects posed by pycolmap's robust estimators, bundle adjustment as views are "
+                    "added), points (Algorithm 1, points only, from the incremental result), mixed (Algorithm 1 "
+                    "with free lines and the point-on-line incidences found in the data; skipped without lines), "
+                    "bundle-adjustment (mvrank's Levenberg-Marquardt, from the incremental result), "
+                    "pycolmap-bundle-adjustment (pycolmap's, from the same start on the same observations); "
+                    "default: all. A method that fails is reported with its reason, the others are kept, and the "
+                    "exit status is 1; progress goes to stderr")
     rc.add_argument("--reference", type=int_in("--reference", 0, 100000), default=0,
                     help="the reference view, 0-based (default: 0)")
+    rc.add_argument("--loss", choices=("squared", "huber"), default="squared",
+                    help="both bundle adjustments' loss on the observations the incremental filter kept: squared "
+                    "(default; what COLMAP's own bundle adjustment minimises, so a COLMAP model's poses are its "
+                    "optimum) or huber (at 1.345 sigma)")
     rc.add_argument("--json", action="store_true", help="machine-readable output (strict JSON)")
     rc.set_defaults(func=cmd_reconstruct)
 

@@ -11,7 +11,9 @@ from numeric.base import limits as L
 from .common import UsageError, bar, out_dir, progress
 from .engine import describe, run_tasks
 
-RECONSTRUCT_METHODS = ("eight-point", "points", "mixed", "incremental", "bundle-adjustment")  # numeric.motion.reconstruct.METHODS
+RECONSTRUCT_METHODS = ("eight-point", "incremental", "points", "mixed", "bundle-adjustment",
+                       "pycolmap-bundle-adjustment")  # numeric.motion.reconstruct.METHODS
+FAILED = 1          # the exit status when a method that ran failed (its record says why; the others are kept)
 
 
 def cmd_reconstruct(args) -> int:
@@ -27,12 +29,15 @@ def cmd_reconstruct(args) -> int:
     except DatasetError as e:
         raise UsageError(str(e)) from None
     try:
-        doc = rc.reconstruct(ds, methods, args.reference, None if args.json else progress)
+        doc = rc.reconstruct(ds, methods, args.reference, progress, args.loss)
     except ReconstructionError as e:
         raise UsageError(f"{args.dataset}: {e}") from None
     text = _numbers_on_one_line(strict_json(_significant(doc, RECONSTRUCT_DIGITS), indent=1))
     sys.stdout.write(text + "\n" if args.json else rc.render(doc))
-    return 0
+    failed = [r["method"] for r in doc["methods"] if "failed" in r]
+    if failed:
+        progress(f"{args.dataset}: failed: {', '.join(failed)} (exit status {FAILED})")
+    return FAILED if failed else 0
 
 
 # what the computations carry: bundle adjustment stops at a relative cost decrease of 1e-10 (its parameters within

@@ -33,6 +33,16 @@ class Observations:
         seg = [{v: ds.segments[v][i] for v, i in enumerate(row) if i >= 0} for row in ds.line_tracks]
         return cls(ds.m, [c.K for c in ds.cameras], pts, pix, lns, seg)
 
+    def without(self, excluded, views=()) -> "Observations":
+        """These observations without the point observations ``excluded`` ((track, view) pairs) and without every
+        observation of ``views``."""
+        gone, views = set(map(tuple, excluded)), set(int(v) for v in views)
+        keep = [{v: d[v] for v in d if v not in views and (j, v) not in gone} for j, d in enumerate(self.points)]
+        pix = [{v: self.pixels[j][v] for v in k} for j, k in enumerate(keep)]
+        lns = [{v: x for v, x in d.items() if v not in views} for d in self.lines]
+        seg = [{v: x for v, x in d.items() if v not in views} for d in self.segments]
+        return Observations(self.m, self.K, keep, pix, lns, seg, self.incidences)
+
     @classmethod
     def of_trial(cls, points: np.ndarray, lines: np.ndarray | None = None) -> "Observations":
         """Tracks seen in every view, as :func:`numeric.motion.algorithm1.run` takes one trial: ``points`` (m, n, 3)

@@ -27,7 +27,8 @@ from numeric.motion import tracks as rf
 from numeric.measured.dataset import Dataset
 from numeric.motion.errors import direction_error_deg, rotation_error_deg  # noqa: F401 (rc.rotation_error_deg)
 
-METHODS = ("eight-point", "points", "mixed", "incremental", "bundle-adjustment")
+METHODS = ("eight-point", "incremental", "points", "mixed", "bundle-adjustment", "pycolmap-bundle-adjustment")
+PROGRESS_LINES = 10            # the incremental start reports about this many times
 A1_DEFAULT_MAX_VIEWS = 60       # Algorithm 1 (points, mixed) in "all" up to this many views (see run_method)
 
 
@@ -83,44 +84,69 @@ def eight_point_pairs(ds: Dataset, reference: int, obs: rf.Observations) -> dict
             "rejected_lines": [], "seconds": time.perf_counter() - t0, "note": note, "without_estimate": missing}
 
 
+class Runs:
+    """The computations one ``reconstruct`` call shares between its methods: the noise estimate, the incremental
+    start, Algorithm 1's runs (points, mixed) and whether the methods were named by the user."""
+
+    def __init__(self, explicit: bool = False, progress=None, loss: str | None = None):
+        self.explicit, self.progress, self.loss = explicit, progress, loss or BUNDLE_LOSS
+        self.sigma: float | None = None
+        self.incremental: rf.Factorization | None = None
+        self.algorithm1: dict = {}
+
+
 def run_method(ds: Dataset, method: str, reference: int, obs: rf.Observations | None = None,
-               runs: dict | None = None) -> dict:
-    """One method; ``runs`` keeps the starts already computed (Algorithm 1's runs, the incremental start), so bundle
-    adjustment starts from them without repeating them (their seconds then count once, in their own rows)."""
+               runs: Runs | None = None) -> dict:
+    """One method; ``runs`` keeps what the methods share (the incremental start is computed once: Algorithm 1 and
+    both bundle adjustments start from it, its seconds counted in its own row)."""
     obs = obs or rf.Observations.of(ds)
-    runs = {} if runs is None else runs
+    runs = Runs() if runs is None else runs
     if method == "eight-point":
         return eight_point_pairs(ds, reference, obs)
     if method == "incremental":
-        f = _incremental(ds, obs, reference, runs)
-        out = _factorization_record(f)
-        out["note"] = f"view-graph start from views {f.start_pair[0]}, {f.start_pair[1]}, the others by resection" + \
-            (f"; not posed: {', '.join(f'view {v} ({r})' for v, r in sorted(f.unposed.items()))}" if f.unposed else "")
-        return out
+        return _incremental_record(_incremental(ds, obs, reference, runs))
     if method == "bundle-adjustment":
         return _bundle(ds, obs, reference, runs)
+    if method == "pycolmap-bundle-adjustment":
+        from numeric.motion.incremental import pycolmap_bundle
+        f = _incremental(ds, obs, reference, runs)
+        out = pycolmap_bundle(obs, f, _sigma(ds, runs), loss=runs.loss)
+        out["start"] = "incremental"
+        return out
     lines = method == "mixed"
-    if not runs.get("explicit") and ds.m > A1_DEFAULT_MAX_VIEWS:
+    if not runs.explicit and ds.m > A1_DEFAULT_MAX_VIEWS:
         raise MethodSkipped(f"Algorithm 1 on {ds.m} views is left out of --method all above "
-                            f"{A1_DEFAULT_MAX_VIEWS} views (measured at 177 views: 235 s, and it ended 121 deg off); "
+                            f"{A1_DEFAULT_MAX_VIEWS} views (its iterations grow with the views); "
                             f"--method {method} runs it")
     if lines and not len(ds.line_tracks):
         raise MethodSkipped("the dataset has no line tracks (mixed would repeat points)")
-    if lines not in runs:
-        runs[lines] = rf.factorize(ds, reference, use_lines=lines, obs=obs)
-    f = runs[lines]
+    if lines not in runs.algorithm1:
+        runs.algorithm1[lines] = _algorithm1(ds, obs, reference, runs, lines)
+    f, said = runs.algorithm1[lines]
     out = _factorization_record(f)
-    start = getattr(f, "start", None)
-    if start is not None:
-        # Algorithm 1 against its own start (the eight-point pair and the resections), reported, not replaced: on
-        # the corridor its result costs more than its start (0.255 against 0.234) yet is 5 times nearer the
-        # sequence's rotations (0.048 against 0.240 deg median, measured), so the cost alone does not say which
-        sigma = _sigma(ds, runs)
-        c_start, c_end = start_cost(obs, *start, sigma), start_cost(obs, f.R, f.T, sigma)
-        out["start_costs"] = {"start": c_start, "result": c_end}
-        if c_end > c_start:
-            out["note"] = f"ended above its start's cost ({c_end:.3g} > {c_start:.3g})"
+    out["note"] = said
+    sigma = _sigma(ds, runs)
+    c_start, c_end = start_cost(obs, *f.start, sigma), start_cost(obs, f.R, f.T, sigma)
+    out["start_costs"] = {"start": c_start, "result": c_end}
+    if c_end > c_start:
+        # reported, not replaced (ledger C37: Algorithm 1's fixed point can repel; C39: it minimises the algebraic
+        # residual of (61), not the image error)
+        out["note"] += (f"; ended above its start's cost ({c_end:.3g} > {c_start:.3g}): Algorithm 1 minimises the "
+                        f"algebraic residual of (61), not the image error (C39), and its fixed point can repel (C37)")
     return out
+
+
+def _algorithm1(ds: Dataset, obs: rf.Observations, reference: int, runs: Runs, lines: bool):
+    """Algorithm 1 from the incremental result where it poses every view, else from its own start."""
+    try:
+        f0 = _incremental(ds, obs, reference, runs)
+        if np.isfinite(f0.R[:, 0, 0]).all():
+            f = rf.factorize(ds, reference, use_lines=lines, obs=obs, initial=(f0.R, f0.T))
+            return f, "from the incremental result"
+        why = "the incremental start leaves views unposed"
+    except rf.ReconstructionError as e:
+        why = f"no incremental start ({e})"
+    return rf.factorize(ds, reference, use_lines=lines, obs=obs), f"from its own eight-point start ({why})"
 
 
 class MethodSkipped(Exception):
@@ -134,18 +160,57 @@ def _factorization_record(f: rf.Factorization) -> dict:
             "seconds": f.seconds}
 
 
-def _sigma(ds: Dataset, runs: dict) -> float:
-    if "sigma" not in runs:
-        from numeric.measured.track_check import check_dataset
-        runs["sigma"] = check_dataset(ds)["summary"]["points"]["sigma_px"]
-    return runs["sigma"]
+def _incremental_record(f: rf.Factorization) -> dict:
+    g = f.registered
+    out = _factorization_record(f)
+    out["converged"] = None                     # a sequence of estimates, no iteration to converge
+    out["start_pair"] = [g.pair.a, g.pair.b]
+    out["excluded_observations"] = len(f.excluded)
+    out["bundle_rounds"] = len(g.ba_rounds)
+    out["note"] = (f"initial pair {g.pair.a}, {g.pair.b} ({g.pair.inliers} essential inliers, ray angle "
+                   f"{g.pair.angle_deg:.1f} deg, homography {100 * g.pair.h_ratio:.0f} %; {g.pair_bounds}); "
+                   f"{len(g.order)} views posed, {len(g.ba_rounds)} global bundle adjustments (pycolmap)")
+    if f.unposed:
+        out["without_estimate"] = [{"view": v, "reason": r} for v, r in f.unposed.items()]
+        out["note"] += "; not posed: " + ", ".join(f"view {v} ({r})" for v, r in f.unposed.items())
+    return out
 
 
-def _incremental(ds: Dataset, obs: rf.Observations, reference: int, runs: dict) -> rf.Factorization:
+def _sigma(ds: Dataset, runs: Runs) -> float:
+    if runs.sigma is None:
+        runs.sigma = pose_sigma(ds)
+    return runs.sigma
+
+
+def pose_sigma(ds: Dataset) -> float:
+    """The robust noise level (px) of the point observations under the dataset's cameras: the check's estimate
+    (:func:`numeric.measured.track_check.check_dataset`, each track re-triangulated in the image frame)."""
+    from numeric.measured.track_check import check_dataset
+    return float(check_dataset(ds)["summary"]["points"]["sigma_px"])
+
+
+def sigma_under(ds: Dataset, R: np.ndarray, T: np.ndarray) -> float | None:
+    """:func:`pose_sigma` with the dataset's cameras replaced by ``K_v [R_v | T_v]`` (a result's motion; None where
+    a view is unposed)."""
+    import dataclasses
+    if not np.isfinite(R).all() or not np.isfinite(T).all():
+        return None
+    cams = [dataclasses.replace(c, R=np.asarray(R[v]), t=np.asarray(T[v])) for v, c in enumerate(ds.cameras)]
+    return pose_sigma(dataclasses.replace(ds, cameras=cams, points3d=None))
+
+
+def _incremental(ds: Dataset, obs: rf.Observations, reference: int, runs: Runs) -> rf.Factorization:
     from numeric.motion.incremental import incremental
-    if "incremental" not in runs:
-        runs["incremental"] = incremental(obs, reference, _sigma(ds, runs))
-    return runs["incremental"]
+    if runs.incremental is None:
+        prog = None
+        if runs.progress:
+            step = max(1, ds.m // PROGRESS_LINES)
+
+            def prog(n, m):
+                if n % step == 0 or n == m:
+                    runs.progress(f"{ds.name}: incremental: {n} of {m} views posed")
+        runs.incremental = incremental(obs, reference, _sigma(ds, runs), prog)
+    return runs.incremental
 
 
 def start_cost(obs: rf.Observations, R: np.ndarray, T: np.ndarray, sigma_px: float) -> float:
@@ -169,41 +234,27 @@ def start_cost(obs: rf.Observations, R: np.ndarray, T: np.ndarray, sigma_px: flo
     return total / max(n, 1)
 
 
-def _bundle(ds: Dataset, obs: rf.Observations, reference: int, runs: dict) -> dict:
-    """Bundle adjustment with points and lines from the start of least :func:`start_cost` among Algorithm 1
-    (points) and the incremental start (each computed once; a start that fails is left out), the lines
-    triangulated for its motion, the Huber scale the dataset check's noise estimate (points' sigma). If it ends
-    above its start's cost, the start is kept and the record says so."""
+def _bundle(ds: Dataset, obs: rf.Observations, reference: int, runs: Runs) -> dict:
+    """mvrank's bundle adjustment (:func:`numeric.motion.tracks_bundle.bundle_adjust`, Levenberg-Marquardt with
+    the Schur complement, the run's loss: ``BUNDLE_LOSS`` unless named) from the incremental result, on the observations it uses
+    (the views it could not pose left out); the lines, where every view is posed, triangulated for its motion."""
     from numeric.motion.tracks_bundle import bundle_adjust
     import copy
     sigma = _sigma(ds, runs)
-    starts, why = {}, []
-    # Algorithm 1 as a start: where it ran (or, below A1_DEFAULT_MAX_VIEWS views, where it can run)
-    for name in ("points", "incremental"):
-        try:
-            if name == "incremental":
-                f = _incremental(ds, obs, reference, runs)
-            elif ds.m > A1_DEFAULT_MAX_VIEWS and False not in runs:
-                continue
-            else:
-                f = runs[False] = runs[False] if False in runs else rf.factorize(ds, reference, use_lines=False, obs=obs)
-            starts[name] = (start_cost(obs, f.R, f.T, sigma), f)
-        except (rf.ReconstructionError, np.linalg.LinAlgError, ValueError, FloatingPointError) as e:
-            why.append(f"{name}: {e}")
-    if not starts:
-        raise rf.ReconstructionError("no start for bundle adjustment (" + "; ".join(why) + ")")
-    name = min(starts, key=lambda k: (starts[k][0], k))
-    f = copy.copy(starts[name][1])
-    L0, Ld, rejected = rf.lines_for_motion(obs, f.R, f.T, f.reference)
-    f.line_points, f.line_directions, f.rejected_lines = L0, Ld, rejected
-    out = bundle_adjust(ds, f, sigma, obs)
-    out["start"] = name
-    out["start_costs"] = {k: v[0] for k, v in starts.items()}
-    out["start_iterations"] = f.iterations
-    out["note"] = out["note"].replace("from Algorithm 1 (points)", f"from {name} (least start cost of "
-                                      + ", ".join(f"{k} {v[0]:.3g}" for k, v in sorted(starts.items())) + ")")
+    f = copy.copy(_incremental(ds, obs, reference, runs))
+    unposed = np.flatnonzero(~np.isfinite(f.R[:, 0, 0]))
+    use = obs.without(f.excluded, unposed)
+    f.R, f.T = f.R.copy(), f.T.copy()
+    f.R[unposed], f.T[unposed] = np.eye(3), np.zeros(3)          # placeholders: they have no observations
+    if len(unposed) == 0 and len(obs.lines):
+        L0, Ld, rejected = rf.lines_for_motion(obs, f.R, f.T, f.reference)
+        f.line_points, f.line_directions, f.rejected_lines = L0, Ld, rejected
+    out = bundle_adjust(ds, f, sigma, use, loss=runs.loss)
+    out["R"], out["T"] = out["R"].copy(), out["T"].copy()
+    out["R"][unposed], out["T"][unposed] = np.nan, np.nan
+    out["start"] = "incremental"
     if out["cost"][1] > out["cost"][0]:
-        out.update(R=f.R, T=f.T, X=f.X)
+        out.update(R=f.R, T=f.T, X=f.X, converged=False)
         out["note"] += "; ended above its start's cost: the start is kept"
     return out
 
@@ -235,9 +286,10 @@ FAILURES = (rf.ReconstructionError, np.linalg.LinAlgError, ValueError, FloatingP
             IndexError)
 
 
-def reconstruct(ds: Dataset, methods=METHODS, reference: int = 0, progress=None) -> dict:
+def reconstruct(ds: Dataset, methods=METHODS, reference: int = 0, progress=None, loss: str | None = None) -> dict:
     """Every method on ``ds``: the JSON document of ``mvrank reconstruct --json`` (see the README). A method that
-    fails or does not apply gets a record with ``"failed"`` or ``"skipped"`` and its reason; the others are kept."""
+    fails or does not apply gets a record with ``"failed"`` or ``"skipped"`` and its reason; the others are kept.
+    ``loss``: both bundle adjustments' (``"squared"`` or ``"huber"``; default ``BUNDLE_LOSS``)."""
     if not 0 <= reference < ds.m:
         raise rf.ReconstructionError(f"--reference {reference}: the dataset has views 0..{ds.m - 1}")
     notes = []
@@ -245,7 +297,7 @@ def reconstruct(ds: Dataset, methods=METHODS, reference: int = 0, progress=None)
         ds = ds.undistorted()
         notes.append("distorted cameras: the methods run on the corners moved to their pinhole images")
     obs = rf.Observations.of(ds)
-    out, runs = [], {"explicit": tuple(methods) != METHODS}
+    out, runs, results = [], Runs(tuple(methods) != METHODS, progress, loss), {}
     for m in methods:
         if progress:
             progress(f"{ds.name}: {m} ...")
@@ -263,35 +315,61 @@ def reconstruct(ds: Dataset, methods=METHODS, reference: int = 0, progress=None)
         rec = {"method": m, "reference_view": reference,
                "views": [{"view": v, "image": ds.image_name(v), "R": res["R"][v].tolist(), "T": res["T"][v].tolist()}
                          for v in range(ds.m) if np.isfinite(res["R"][v]).all()],
-               "converged": bool(res["converged"]), "iterations": int(res["iterations"]),
+               "converged": None if res["converged"] is None else bool(res["converged"]),
+               "iterations": int(res["iterations"]),
                "rejected_tracks": len(res["rejected_points"]) + len(res["rejected_lines"]),
                "rejected_point_tracks": res["rejected_points"], "rejected_line_tracks": res["rejected_lines"],
                "seconds": res["seconds"], "errors": err}
         for k in ("final_change", "incidences", "sigma_px", "start_pair", "note", "without_estimate",
-                  "median_residual_px", "start_iterations", "cost", "start", "start_costs"):
+                  "median_residual_px", "start_iterations", "cost", "start", "start_costs", "excluded_observations",
+                  "bundle_rounds"):
             if k in res:
                 rec[k] = res[k]
+        if m in BUNDLE_METHODS:
+            rec["residual_sigma_px"] = {"result": sigma_under(ds, res["R"], res["T"]),
+                                        "dataset": runs.sigma}
+            results[m] = res
         out.append(rec)
+    if all(m in results for m in BUNDLE_METHODS):
+        a, b = (results[m] for m in BUNDLE_METHODS)
+        ok = np.isfinite(a["R"][:, 0, 0]) & np.isfinite(b["R"][:, 0, 0])
+        gap = rotation_error_deg(a["R"][ok], b["R"][ok])
+        for rec in out:
+            if rec["method"] == BUNDLE_METHODS[0] and "errors" in rec:
+                rec["against_pycolmap"] = {"median_rotation_deg": float(np.median(gap)),
+                                           "max_rotation_deg": float(gap.max()),
+                                           "translation_deg": float(np.median(direction_error_deg(
+                                               a["T"][ok & (np.arange(ds.m) != reference)],
+                                               b["T"][ok & (np.arange(ds.m) != reference)])))}
+                rec["against_pycolmap"]["within_goal"] = rec["against_pycolmap"]["max_rotation_deg"] <= SAME_OPTIMUM_DEG
     return {"dataset": ds.name, "views": ds.m, "point_tracks": len(ds.point_tracks), "line_tracks": len(ds.line_tracks),
-            "notes": notes, "methods": out}
+            "loss": runs.loss, "notes": notes, "methods": out}
+
+
+BUNDLE_METHODS = ("bundle-adjustment", "pycolmap-bundle-adjustment")
+# the squared loss on the observations the incremental filter kept (within its threshold): COLMAP's own practice
+# (filter, then least squares), so its model's poses are this problem's optimum
+BUNDLE_LOSS = "squared"
+SAME_OPTIMUM_DEG = 0.01         # the two bundle adjustments agree when no view's rotations differ by more
 
 
 def render(doc: dict) -> str:
     """The terminal table: one row per method."""
     lines = [f"{doc['dataset']}: {doc['views']} views, {doc['point_tracks']} point tracks, {doc['line_tracks']} line "
              f"tracks; errors against the dataset's cameras (degrees; structure: median distance / RMS radius)",
-             f"{'method':<17} {'rot med':>8} {'rot max':>8} {'T dir med':>9} {'struct %':>8} {'iter':>5} "
+             f"{'method':<26} {'rot med':>8} {'rot max':>8} {'T dir med':>9} {'struct %':>8} {'iter':>5} "
              f"{'conv':>5} {'rejected':>8} {'s':>6}  note"]
     for note in doc.get("notes", []):
         lines.insert(1, f"note: {note}")
     for r in doc["methods"]:
         if "errors" not in r:
-            lines.append(f"{r['method']:<17} " + (f"skipped: {r['skipped']}" if "skipped" in r else f"failed: {r['failed']}"))
+            lines.append(f"{r['method']:<26} " + (f"skipped: {r['skipped']}" if "skipped" in r else f"failed: {r['failed']}"))
             continue
         e = r["errors"]
         st = "-" if e["structure_pct"] is None else f"{e['structure_pct']:.2f}"
-        lines.append(f"{r['method']:<17} {e['median_rotation_deg']:>8.3f} {e['max_rotation_deg']:>8.3f} "
+        lines.append(f"{r['method']:<26} {e['median_rotation_deg']:>8.3f} {e['max_rotation_deg']:>8.3f} "
                      f"{e['median_translation_deg']:>9.2f} {st:>8} {r['iterations']:>5} "
-                     f"{'yes' if r['converged'] else 'no':>5} {r['rejected_tracks']:>8} {r['seconds']:>6.1f}  "
+                     f"{'-' if r['converged'] is None else 'yes' if r['converged'] else 'no':>5} "
+                     f"{r['rejected_tracks']:>8} {r['seconds']:>6.1f}  "
                      + (f"{e['views_without_estimate']} view(s) without estimate" if e["views_without_estimate"] else ""))
     return "\n".join(lines) + "\n"

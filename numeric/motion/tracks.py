@@ -99,6 +99,10 @@ class Factorization:
     sigma_px: float
     seconds: float = 0.0
     rounds: list = field(default_factory=list)
+    excluded: tuple = ()          # (track, view) observations left out of the kept tracks
+    unposed: dict = field(default_factory=dict)   # view -> why it has no pose
+    registered: object = None     # the incremental run's record (numeric.motion.incremental.Registered)
+    start: tuple | None = None    # (R, T) of the start Algorithm 1 iterated from
 
 
 def _add(acc: np.ndarray, idx: np.ndarray, val) -> None:
@@ -440,22 +444,34 @@ def _alternate(st: _Alternation, a: int, eps: float, max_iter: int) -> tuple[int
 
 def factorize(ds: Dataset | None, reference: int = 0, use_lines: bool = True, eps: float = 1e-8, max_iter: int = 1000,
               incidence_px: float | None = INCIDENCE_PX, obs: Observations | None = None,
-              options: Options = MEASURED) -> Factorization:
+              options: Options = MEASURED, initial: tuple | None = None) -> Factorization:
     """Algorithm 1 on every track of ``ds`` (or of ``obs``; see the module docstring); ``use_lines=False`` is "points
-    only". The incidences are ``obs.incidences`` when given, else found in the data within ``incidence_px``."""
+    only". The incidences are ``obs.incidences`` when given, else found in the data within ``incidence_px``.
+    ``initial``: ``(R, T)`` of every view relative to ``reference``, the start of the alternation in place of the
+    eight-point pair and the resections (every view must be posed)."""
     t0 = time.perf_counter()
     obs = obs or Observations.of(ds)
     if not 0 <= reference < obs.m:
         raise ReconstructionError(f"reference view {reference} is not one of the views 0..{obs.m - 1}")
     inc = {} if not use_lines else obs.incidences or (find_incidences_fast(obs, incidence_px) if incidence_px else {})
-    a, b, n = _start_pair(obs, list(range(obs.m)))
-    R, T, start_rejected = start(obs, a, b, robust=options.start == "robust")
     st = _Alternation(obs, use_lines, inc, options)
-    st.bad_p[start_rejected] = True
-    st.pose(a, np.eye(3), np.zeros(3))
-    st.pose(b, R, T)
-    st.triangulate(a, points_only=options.start == "eight-point")
-    st.normalise(a)
+    if initial is not None:
+        if not np.isfinite(initial[0]).all():
+            raise ReconstructionError("the start leaves view(s) " + ", ".join(
+                str(v) for v in np.flatnonzero(~np.isfinite(initial[0][:, 0, 0]))) + " unposed")
+        a, b = reference, -1
+        for v in range(obs.m):
+            st.pose(v, initial[0][v], initial[1][v])
+        st.triangulate(a)
+        st.normalise(a)
+    else:
+        a, b, n = _start_pair(obs, list(range(obs.m)))
+        R, T, start_rejected = start(obs, a, b, robust=options.start == "robust")
+        st.bad_p[start_rejected] = True
+        st.pose(a, np.eye(3), np.zeros(3))
+        st.pose(b, R, T)
+        st.triangulate(a, points_only=options.start == "eight-point")
+        st.normalise(a)
     while not st.posed.all():
         usable = np.isfinite(st.X[:, 0]) & ~st.bad_p
         counts = {v: int(np.sum(usable[st.pidx[v]])) for v in np.flatnonzero(~st.posed)}

@@ -108,16 +108,17 @@ class _Problem:
 
 
 def bundle_adjust(ds: Dataset, start: Factorization, sigma_px: float, obs: Observations | None = None,
-                  use_lines: bool = True, max_nfev: int = MAX_NFEV, solver: str = "schur") -> dict:
+                  use_lines: bool = True, max_nfev: int = MAX_NFEV, solver: str = "schur", loss: str = "huber") -> dict:
     """Bundle adjustment from ``start`` (its kept tracks); the result in the reference view's frame. ``solver``:
-    ``"schur"`` (:mod:`numeric.motion.lm`, ``max_nfev`` its iterations) or ``"scipy"`` (``least_squares``)."""
+    ``"schur"`` (:mod:`numeric.motion.lm`, ``max_nfev`` its iterations) or ``"scipy"`` (``least_squares``);
+    ``loss``: ``"huber"`` (at ``HUBER_K sigma_px``) or ``"squared"`` (on observations already filtered; schur only)."""
     t0 = time.perf_counter()
     obs = obs or Observations.of(ds)
     if not use_lines:
         obs = Observations(obs.m, obs.K, obs.points, obs.pixels, [], [])
     pb = _Problem(ds, start, obs)
     if solver == "schur":
-        return _schur(pb, start, sigma_px, max_nfev, t0)
+        return _schur(pb, start, sigma_px, max_nfev, t0, loss)
     x0 = np.zeros(pb.nc + pb.np_ + pb.nl)
     res = least_squares(pb.residuals, x0, jac_sparsity=pb.sparsity(), loss="huber", f_scale=HUBER_K * sigma_px,
                         x_scale="jac", method="trf", max_nfev=max_nfev, ftol=TOL, xtol=TOL, gtol=TOL)
@@ -129,15 +130,15 @@ def bundle_adjust(ds: Dataset, start: Factorization, sigma_px: float, obs: Obser
             "rejected_points": start.rejected_points, "rejected_lines": start.rejected_lines,
             "seconds": time.perf_counter() - t0, "sigma_px": sigma_px,
             "median_residual_px": [float(np.median(np.abs(r0))), float(np.median(np.abs(r1)))],
-            "note": f"from Algorithm 1 (points); Huber at {HUBER_K} x {sigma_px:.3g} px; "
+            "note": f"Huber at {HUBER_K} x {sigma_px:.3g} px; "
                     f"{len(pb.pts)} points, {len(pb.lns)} lines; status {res.status}"}
 
 
-def _schur(pb: _Problem, start: Factorization, sigma_px: float, max_iter: int, t0: float) -> dict:
+def _schur(pb: _Problem, start: Factorization, sigma_px: float, max_iter: int, t0: float, loss: str = "huber") -> dict:
     from numeric.motion import lm
     st = lm.Structure(pb.m, pb.ref, pb.scale_view, len(pb.pts), len(pb.lns), pv=pb.pv, pj=pb.pj, lv=pb.lv, lk=pb.lk)
     ms = lm.Measurements(pb.K, pb.pu[None], pb.ls[None])
-    prob = lm.Problem(st, ms, HUBER_K * sigma_px)
+    prob = lm.Problem(st, ms, HUBER_K * sigma_px if loss == "huber" else None)
     s0 = lm.State(pb.R0[None], pb.T0[None], pb.X0[None], pb.L0[None], pb.Ld[None])
     r0 = np.abs(point_residuals(pb.R0[pb.pv], pb.T0[pb.pv], pb.K[pb.pv], pb.X0[pb.pj], pb.pu))
     run = lm.solve(prob, s0, max_iter)
@@ -145,10 +146,13 @@ def _schur(pb: _Problem, start: Factorization, sigma_px: float, max_iter: int, t
     r1 = np.abs(point_residuals(s.R[pb.pv], s.T[pb.pv], pb.K[pb.pv], s.X[pb.pj], pb.pu))
     Xall = np.full_like(start.X, np.nan)
     Xall[pb.pts] = s.X
-    return {"R": s.R, "T": s.T, "X": Xall, "converged": bool(run.stopped[0]), "iterations": int(run.iterations[0]),
+    # converged: a convergence test of numeric.motion.lm passed after at least one accepted step
+    converged = bool(run.stopped[0]) and int(run.iterations[0]) > 0 and bool(np.isfinite(run.cost[0]))
+    return {"R": s.R, "T": s.T, "X": Xall, "converged": converged, "iterations": int(run.iterations[0]),
             "rejected_points": start.rejected_points, "rejected_lines": start.rejected_lines,
             "seconds": time.perf_counter() - t0, "sigma_px": sigma_px,
             "median_residual_px": [float(np.median(r0)), float(np.median(r1))],
             "cost": [float(run.start_cost[0]), float(run.cost[0])],
-            "note": f"from Algorithm 1 (points); Huber at {HUBER_K} x {sigma_px:.3g} px; {len(pb.pts)} points, "
+            "note": (f"Huber at {HUBER_K} x {sigma_px:.3g} px" if loss == "huber" else "squared loss") +
+                    f"; {len(pb.pts)} points, "
                     f"{len(pb.lns)} lines; Levenberg-Marquardt with the Schur complement"}
