@@ -42,13 +42,9 @@ SIGMA_PX, MISMATCH_SHARE = 0.5, 0.02
 
 
 def optimum_from_truth(ds, sigma):
-    """Bundle adjustment from the true poses and points (the model's own optimum on these observations)."""
-    obs = rc.rf.Observations.of(ds)
-    R, T = rc.true_motion(ds, 0)
-    c = ds.cameras[0]
-    X = ds.points3d @ c.R.T + c.t
-    f = rc.rf.Factorization(0, (0, 1), R, T, X, np.zeros((0, 3)), np.zeros((0, 3)), 0, 0.0, True, [], [], 0, sigma)
-    return bundle_adjust(ds, copy.copy(f), sigma, obs, use_lines=False)
+    """mvrank's bundle adjustment from the true poses and points (:func:`numeric.motion.reconstruct.model_optimum`):
+    what a COLMAP model's own bundle adjustment holds on these observations."""
+    return rc.model_optimum(ds, sigma, solver="mvrank")
 
 
 def compute() -> dict:

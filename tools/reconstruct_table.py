@@ -20,15 +20,23 @@ SEQUENCES = ("model-house", "corridor", "merton-college-1")
 COMMAND = "python tools/reconstruct_table.py"
 
 
+HUBER = ("bundle-adjustment", "pycolmap-bundle-adjustment")     # run again with --loss huber, as extra rows
+
+
 def compute() -> dict:
     t0 = time.perf_counter()
     docs = [rc.reconstruct(read_dataset(ROOT / "data" / "vgg" / s)) for s in SEQUENCES]
-    return {"command": COMMAND, "reference_view": 0, "datasets": docs, "seconds": time.perf_counter() - t0}
+    seconds = time.perf_counter() - t0
+    for s, d in zip(SEQUENCES, docs):
+        for m in rc.reconstruct(read_dataset(ROOT / "data" / "vgg" / s), HUBER, loss="huber")["methods"]:
+            d["methods"].append({**m, "method": m["method"] + " --loss huber"})
+    return {"command": COMMAND, "reference_view": 0, "datasets": docs, "seconds": seconds}
 
 
 def to_markdown(doc: dict) -> str:
     out = ["# Motion from real features: the VGG sequences", "",
-           f"`{doc['command']}` (reference view 0; {doc['seconds']:.0f} s for the whole table on this machine). "
+           f"`{doc['command']}` (reference view 0; {doc['seconds']:.0f} s for `--method all` on the three sequences "
+           "on this machine; the rows `--loss huber` are both bundle adjustments again with the Huber loss). "
            "Errors against the cameras decomposed from each sequence's `P`: rotation (degrees, median and largest "
            "over the views other than the reference), translation direction (degrees, median), structure (median "
            "distance after a similarity alignment to the sequence's 3-D points, percent of their RMS radius).", "",
@@ -41,7 +49,8 @@ def to_markdown(doc: dict) -> str:
             miss = f" ({e['views_without_estimate']} view without estimate)" if e["views_without_estimate"] else ""
             out.append(f"| {d['dataset']} | {m['method']}{miss} | {e['median_rotation_deg']:.3f} | "
                        f"{e['max_rotation_deg']:.3f} | {e['median_translation_deg']:.2f} | {st} | {m['iterations']} | "
-                       f"{'yes' if m['converged'] else 'no'} | {m['rejected_tracks']} | {m['seconds']:.1f} |")
+                       f"{'-' if m['converged'] is None else 'yes' if m['converged'] else 'no'} | {m['rejected_tracks']} | "
+                       f"{m['seconds']:.1f} |")
     return "\n".join(out + ["", "## The issue's goals, from this table", ""] + goals(doc)) + "\n"
 
 
@@ -56,7 +65,8 @@ def goals(doc: dict) -> list[str]:
         s = d["dataset"]
         v = med[s, "bundle-adjustment"]
         out.append(f"- {s}: bundle adjustment {v:.3f} deg, goal <= {BA_GOAL_DEG:g}: "
-                   + ("met" if v <= BA_GOAL_DEG else f"**missed by {v - BA_GOAL_DEG:.3f}**"))
+                   + ("met" if v <= BA_GOAL_DEG else f"**missed by {v - BA_GOAL_DEG:.3f}**")
+                   + f" (with --loss huber {med[s, 'bundle-adjustment --loss huber']:.3f})")
         for method in ("points", "mixed"):
             v, e8 = med[s, method], med[s, "eight-point"]
             out.append(f"- {s}: Algorithm 1 ({method}) {v:.3f} deg against the pairwise eight-point's {e8:.3f}: "
