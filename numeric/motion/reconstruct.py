@@ -2,11 +2,13 @@
 (``mvrank reconstruct``).
 
 Methods: ``eight-point`` (the normalised eight-point algorithm between the reference view and each other view
-separately, trimmed like Algorithm 1's start; each view's ``T`` has its own scale), ``points`` and ``mixed``
-(Algorithm 1 of :mod:`numeric.motion.tracks` without and with the line rows: free lines and the point-on-line
-incidences found in the data) and ``bundle-adjustment`` (:mod:`numeric.motion.tracks_bundle`, points and lines, from
-the start of least cost: Algorithm 1 with points or ``incremental``, the view-graph start of
-:mod:`numeric.motion.incremental` that poses every view it can reach by resection). A dataset read with distorted
+separately, trimmed like Algorithm 1's start; each view's ``T`` has its own scale), ``incremental`` (the view-graph
+start of :mod:`numeric.motion.incremental`: every view the graph connects, pycolmap's robust estimators and bundle
+adjustment as views are added), ``points`` and ``mixed`` (Algorithm 1 of :mod:`numeric.motion.tracks` without and
+with the line rows: free lines and the point-on-line incidences found in the data, from the incremental result),
+``bundle-adjustment`` (:mod:`numeric.motion.tracks_bundle`, points and lines, from the incremental result on the
+observations it kept) and ``pycolmap-bundle-adjustment`` (pycolmap's, from the same start on the same point
+observations: the anchor). A dataset read with distorted
 cameras is first moved to its pinhole images (:meth:`~numeric.measured.dataset.Dataset.undistorted`): these methods assume a pinhole camera.
 A method that fails (too few shared tracks, a singular system) is reported as failed with its reason; the methods
 that finished are kept.
@@ -211,6 +213,32 @@ def _incremental(ds: Dataset, obs: rf.Observations, reference: int, runs: Runs) 
                     runs.progress(f"{ds.name}: incremental: {n} of {m} views posed")
         runs.incremental = incremental(obs, reference, _sigma(ds, runs), prog)
     return runs.incremental
+
+
+def model_optimum(ds: Dataset, sigma_px: float, solver: str = "pycolmap", loss: str | None = None) -> dict:
+    """Bundle adjustment started at the dataset's own poses and 3-D points (``ds`` pinhole: undistorted first), on
+    the point observations within the incremental start's final threshold under them: the optimum a model sits at
+    when its poses are one of its observations (a COLMAP model: its filter, then least squares). ``solver``
+    ``"pycolmap"`` or ``"mvrank"``; the result in view 0's frame as :func:`run_method`'s records."""
+    from numeric.motion import incremental as inc
+    from numeric.motion.tracks_bundle import bundle_adjust
+    obs = rf.Observations.of(ds)
+    R, T = true_motion(ds, 0)
+    c = ds.cameras[0]
+    X = ds.points3d @ c.R.T + c.t
+    thr = max(inc.REPROJECTION_SIGMAS * sigma_px, inc.MIN_THRESHOLD_PX)
+    out = []
+    for j, pix in enumerate(obs.pixels):
+        for v, u in pix.items():
+            q = obs.K[v] @ (R[v] @ X[j] + T[v])
+            if not (q[2] > 0 and np.linalg.norm(q[:2] / q[2] - u) <= thr):
+                out.append((j, v))
+    f = rf.Factorization(0, (0, 1), R, T, X, np.zeros((0, 3)), np.zeros((0, 3)), 0, 0.0, True, [], [], 0, sigma_px,
+                         excluded=tuple(out))
+    if solver == "pycolmap":
+        return inc.pycolmap_bundle(obs, f, sigma_px, loss=loss or BUNDLE_LOSS)
+    import copy
+    return bundle_adjust(ds, copy.copy(f), sigma_px, obs.without(out), use_lines=False, loss=loss or BUNDLE_LOSS)
 
 
 def start_cost(obs: rf.Observations, R: np.ndarray, T: np.ndarray, sigma_px: float) -> float:
