@@ -35,7 +35,9 @@ SLOW_CHECKS = {"C39:seed-38-run": 153, "C24:catalogue-generic": 87, "C26:catalog
                # five views (issue 19), measured one by one with two other jobs on the cores
                "C26:catalogue-five-views": 134, "C08:catalogue-five-views": 70, "C13:catalogue-five-views": 23,
                # their claims' findings were in the full run already
-               "C08:catalogue": 23, "C13:catalogue": 9}
+               "C08:catalogue": 23, "C13:catalogue": 9,
+               # the quick run's two longest checks after the reconstruct tests grew (--durations, -n 2)
+               "C19:quadrilinear-minors": 12, "C27:generic-rank-plane-float-scenes": 11}
 
 
 def _marks(ch):

@@ -136,8 +136,9 @@ def test_committed_table_is_what_the_code_computes():
     committed = next(d for d in doc["datasets"] if d["dataset"] == "merton-college-1")
     from numeric.measured.readers import read_dataset
     fresh = rc.reconstruct(read_dataset(ROOT / "data" / "vgg" / "merton-college-1"))
-    # incremental: closed forms (eight-point, DLT) and 10 Gauss-Newton steps per resection: 1e-6 relative
-    rel = {"eight-point": 1e-9, "points": 1e-6, "mixed": 1e-6, "incremental": 1e-6, "bundle-adjustment": 1e-5}
+    # incremental: seeded RANSAC (pycolmap) and Ceres bundle adjustment rounds stopped at their tolerances: 1e-6
+    rel = {"eight-point": 1e-9, "points": 1e-6, "mixed": 1e-6, "incremental": 1e-6, "bundle-adjustment": 1e-5,
+           "pycolmap-bundle-adjustment": 1e-5}
     for a, b in zip(committed["methods"], fresh["methods"]):
         assert (a["method"], a["rejected_tracks"], a["converged"]) == (b["method"], b["rejected_tracks"], b["converged"])
         if a["iterations"] is None or b["iterations"] is None:
@@ -216,15 +217,15 @@ def _colmap_model(tmp_path, m=20, n=800, seed=41, **kw):
 @pytest.mark.slow     # in the full run: the quick run's CPU budget
 def test_incremental_poses_every_view_and_bundle_adjustment_reaches_the_models_optimum(tmp_path, capsys):
     """A 20-image binary model with per-image OPENCV cameras, tracks seen by neighbouring views only (the reference
-    shares tracks with 4 views): incremental poses all 20; bundle adjustment starts from the least start cost and
-    ends within 0.02 deg (median) of the optimum it reaches from the true poses (measured 0.004); view records carry
+    shares tracks with 4 views): incremental poses all 20; bundle adjustment starts from it and
+    ends within 0.02 deg (median) of the optimum it reaches from the true poses on its filtered observations; view records carry
     image names; mixed is skipped (no lines); the output notes the undistortion."""
     from .tools import tool as load
     d = _colmap_model(tmp_path)
     assert main(["reconstruct", str(d), "--json", "--method", "bundle-adjustment"]) == 0
     ba = json.loads(capsys.readouterr().out)["methods"][0]
     assert len(ba["views"]) == 20 and [v["image"] for v in ba["views"]] == [f"img{v:04d}.jpg" for v in range(20)]
-    assert ba["start"] == min(ba["start_costs"], key=ba["start_costs"].get)
+    assert ba["start"] == "incremental"
     tool = load("reconstruct_colmap")
     from numeric.measured.readers import read_dataset
     und = read_dataset(d).undistorted()
@@ -239,15 +240,15 @@ def test_incremental_poses_every_view_and_bundle_adjustment_reaches_the_models_o
 
 def test_a_method_that_fails_is_reported_and_the_others_are_kept(tmp_path, monkeypatch, capsys):
     """A singular system in one method (numpy's LinAlgError, as bundle adjustment once raised on a real model)
-    is a reported failure of that method; the methods that finished stay in the output; exit 0, no traceback."""
+    is a reported failure of that method; the methods that finished stay in the output; exit 1, no traceback."""
     from numeric.motion import tracks_bundle
 
     def singular(*a, **k):
         raise np.linalg.LinAlgError("Singular matrix")
     monkeypatch.setattr(tracks_bundle, "bundle_adjust", singular)
-    assert main(["reconstruct", str(ROOT / "data" / "vgg" / "merton-college-1")]) == 0
+    assert main(["reconstruct", str(ROOT / "data" / "vgg" / "merton-college-1")]) == 1
     out = capsys.readouterr().out
-    assert "bundle-adjustment failed: LinAlgError: Singular matrix" in out and "Traceback" not in out
+    assert "bundle-adjustment          failed: LinAlgError: Singular matrix" in out and "Traceback" not in out
     assert all(f"\n{m} " in out for m in ("eight-point", "points", "mixed", "incremental"))
 
 
@@ -282,7 +283,7 @@ def test_algorithm1_is_left_out_of_all_on_many_views_but_runs_when_asked(tmp_pat
 
 
 def test_the_readme_table_of_median_rotation_errors_is_the_committed_tables():
-    """The site's five-column table (docs/guide/reconstruct.md: sequence by method) quotes
+    """The site's table (docs/guide/reconstruct.md: sequence by method, in the order of METHODS) quotes
     docs/reconstruct/reconstruct.json to 3 decimals."""
     import re
     doc = json.loads((ROOT / "docs" / "reconstruct" / "reconstruct.json").read_text())
@@ -300,13 +301,133 @@ def test_the_readme_table_of_median_rotation_errors_is_the_committed_tables():
     assert rows == 3
 
 
-@pytest.mark.slow      # Algorithm 1 on the corridor, ~15 CPU s: the quick run's budget is 500 CPU s (460 used)
+@pytest.mark.slow      # Algorithm 1 on the corridor, ~15 CPU s: the quick run's budget is 500 CPU s
 def test_algorithm1_reports_its_cost_against_its_own_start():
-    """Algorithm 1's record carries the Huber cost of its start (the eight-point pair and resections) and of its
-    result, and says so when it ended above its start: on Merton College I it ends below (measured 0.0140 against
-    0.0281), on the corridor above (0.255 against 0.234), where it is reported and not replaced (see run_method)."""
+    """Algorithm 1's record carries the Huber cost of its start (the incremental result) and of its result, and
+    its note says "ended above its start's cost" exactly when the result's is the larger (reported, not replaced:
+    C37, C39), on two sequences."""
     from numeric.measured.readers import read_dataset
-    for name, above in (("merton-college-1", False), ("corridor", True)):
+    for name in ("merton-college-1", "corridor"):
         m = rc.reconstruct(read_dataset(ROOT / "data" / "vgg" / name), ("points",))["methods"][0]
         c = m["start_costs"]
-        assert (c["result"] > c["start"]) == above and ("ended above its start's cost" in m.get("note", "")) == above
+        assert m["note"].startswith("from the incremental result")
+        assert (c["result"] > c["start"]) == ("ended above its start's cost" in m["note"])
+
+
+# ---------------------------------------------------------------- the view-graph start on real-like models
+def _small_model(tmp_path, seed=43):
+    from numeric.measured.readers import read_dataset
+    return read_dataset(_colmap_model(tmp_path, m=8, n=300, seed=seed))
+
+
+def _without_view(ds, v):
+    """The dataset with every observation of view ``v`` removed from its tracks (a view the graph cannot reach)."""
+    import dataclasses
+    tracks = ds.point_tracks.copy()
+    tracks[:, v] = -1
+    keep = (tracks >= 0).sum(1) >= 2
+    return dataclasses.replace(ds, point_tracks=tracks[keep], points3d=ds.points3d[keep],
+                               point_ids=np.asarray(ds.point_ids)[keep])
+
+
+def test_a_view_the_graph_does_not_reach_is_named_and_the_others_are_posed(tmp_path):
+    """Incremental on a model whose view 5 shares no track: the other 7 views posed, view 5 reported with its
+    reason; both bundle adjustments run without it."""
+    ds = _without_view(_small_model(tmp_path), 5)
+    doc = rc.reconstruct(ds, ("incremental", "bundle-adjustment", "pycolmap-bundle-adjustment"))
+    inc, ba, py = doc["methods"]
+    assert [v["view"] for v in inc["views"]] == [0, 1, 2, 3, 4, 6, 7]
+    assert inc["without_estimate"] == [{"view": 5, "reason": "shares no track with a posed view"}]
+    assert [v["view"] for v in ba["views"]] == [v["view"] for v in py["views"]] == [0, 1, 2, 3, 4, 6, 7]
+    assert ba["errors"]["views_without_estimate"] == 1
+
+
+def test_a_reference_view_that_sees_nothing_fails_the_methods_that_need_it_with_exit_status_1(tmp_path, capsys):
+    """The reference view shares no track: incremental (and bundle adjustment from it) fail with the reason, the
+    pairwise eight-point is reported failed or without estimates, and the command exits 1 (a requested method
+    failed), with no traceback."""
+    from numeric.measured.colmap_model import write_colmap
+    ds = _without_view(_small_model(tmp_path), 0)
+    d = tmp_path / "blind"
+    write_colmap(ds, d, binary=True)
+    assert main(["reconstruct", str(d), "--method", "bundle-adjustment"]) == 1
+    cap = capsys.readouterr()
+    assert "bundle-adjustment" in cap.out and "the reference view 0 could not be posed (shares no track with a " \
+        "posed view)" in cap.out and "Traceback" not in cap.out + cap.err
+    assert "failed: bundle-adjustment (exit status 1)" in cap.err
+    assert main(["reconstruct", str(d), "--method", "incremental", "--reference", "1"]) == 0
+
+
+def test_mvranks_and_pycolmaps_bundle_adjustment_reach_the_same_optimum(tmp_path):
+    """From the same incremental start on the same observations (squared loss, intrinsics fixed), mvrank's
+    Levenberg-Marquardt and pycolmap's Ceres end at the same poses: every view within SAME_OPTIMUM_DEG of each
+    other, both converged after at least one step, and the observations' noise under the result within 2 % of
+    under the model's poses (the model is this problem's optimum up to its noise)."""
+    ds = _small_model(tmp_path)
+    doc = rc.reconstruct(ds, ("incremental", "bundle-adjustment", "pycolmap-bundle-adjustment"))
+    inc, ba, py = doc["methods"]
+    assert inc["converged"] is None and ba["converged"] and py["converged"] and ba["iterations"] > 0
+    gap = ba["against_pycolmap"]
+    assert gap["within_goal"] and gap["max_rotation_deg"] <= rc.SAME_OPTIMUM_DEG
+    s = ba["residual_sigma_px"]
+    assert abs(s["result"] / s["dataset"] - 1) < 0.02
+    assert ba["cost"][1] < ba["cost"][0] and py["cost"][1] < py["cost"][0]
+
+
+def test_bundle_adjustment_with_no_iteration_is_not_converged(tmp_path):
+    """The convergence rule: zero iterations (a cap of 0) is never "converged", whatever the start."""
+    from numeric.motion.tracks_bundle import bundle_adjust
+    ds, obs, f = _ba_start()
+    assert not bundle_adjust(ds, f, 0.5, obs, max_nfev=0)["converged"]
+
+
+def test_initial_pair_prefers_baseline_to_shared_tracks():
+    """Of two candidate pairs, the one sharing fewer tracks but with a wide ray angle is the initial pair when the
+    other is nearly a pure rotation (its homography explains its inliers); with neither qualifying on the angle,
+    the bounds are relaxed in the documented order and the record says which."""
+    from numeric.motion.incremental import Pair, initial_pair, INIT_MIN_INLIERS, INIT_MIN_ANGLE_DEG
+    I, z = np.eye(3), np.zeros(3)
+    narrow = Pair(0, 1, 500, 480, 0.95, 0.5, I, z)
+    wide = Pair(0, 2, 200, 150, 0.4, 12.0, I, z)
+    assert initial_pair([narrow, wide])[0] is wide and initial_pair([narrow, wide])[1] == "all bounds"
+    low = Pair(1, 2, 300, 290, 0.5, INIT_MIN_ANGLE_DEG / 2, I, z)
+    p, said = initial_pair([narrow, low])
+    assert p is low and said == "ray angle below the bound"
+    with pytest.raises(rf.ReconstructionError):
+        initial_pair([Pair(0, 1, 10, INIT_MIN_INLIERS - 1, 0.1, 20.0, I, z)])
+
+
+def test_observations_without_removes_exactly_the_named_observations_and_views():
+    """``Observations.without``: the (track, view) pairs named and every observation of the views named are gone,
+    every other observation is the same object as before."""
+    obs = rf.Observations(3, [np.eye(3)] * 3, [{0: "a0", 1: "a1", 2: "a2"}, {0: "b0", 2: "b2"}],
+                          [{0: 10, 1: 11, 2: 12}, {0: 20, 2: 22}], [{0: "l0", 1: "l1"}], [{0: "s0", 1: "s1"}])
+    w = obs.without([(0, 1)], views=[2])
+    assert w.points == [{0: "a0"}, {0: "b0"}] and w.pixels == [{0: 10}, {0: 20}]
+    assert w.lines == [{0: "l0", 1: "l1"}] and w.segments == [{0: "s0", 1: "s1"}]
+    assert obs.without([]).points == obs.points
+
+
+def test_the_real_models_table_is_its_json_rendered_and_each_goal_its_predicate():
+    """docs/reconstruct/real.md is tools/reconstruct_real.py's rendering of real.json, and every goal's verdict is
+    recomputed here from the row's own numbers (views posed, median rotation, the noise ratio, the gap to pycolmap,
+    the 137-image wall time)."""
+    from .tools import tool as load
+    rr = load("reconstruct_real")
+    doc = json.loads((ROOT / "docs" / "reconstruct" / "real.json").read_text())
+    assert (ROOT / "docs" / "reconstruct" / "real.md").read_text() == rr.markdown(doc)
+    assert doc["goals"] == rr.goals(doc["rows"])
+    for g in doc["goals"]:
+        r = next(x for x in doc["rows"] if x["model"] == g["model"])
+        ba = next(m for m in r["methods"] if m["method"] == "bundle-adjustment")
+        if g["goal"] == "every view posed":
+            assert g["met"] == (ba["posed"] == r["views"])
+        elif g["goal"].startswith("median rotation"):
+            assert g["met"] == (ba["median_rotation_deg"] <= rr.GOAL["median_rotation_deg"])
+        elif g["goal"].startswith("residual sigma"):
+            s = ba["residual_sigma_px"]
+            assert g["met"] == (abs(s["result"] / s["dataset"] - 1) <= rr.GOAL["sigma_ratio"])
+        elif g["goal"].startswith("the same optimum"):
+            assert g["met"] == (ba["against_pycolmap"]["max_rotation_deg"] <= rc.SAME_OPTIMUM_DEG)
+        else:
+            assert g["met"] == (r["process"]["wall_seconds"] <= rr.GOAL["seconds_137"])

@@ -189,9 +189,9 @@ def _reconstruct_table() -> str:
     """The median rotation error over the views of each method on each VGG sequence (``reconstruct.json``), with
     the views a method could not estimate."""
     doc = _json("reconstruct", "reconstruct.json")
-    methods = ("eight-point", "points", "mixed", "incremental", "bundle-adjustment")
-    out = ["", "| sequence | pairwise eight-point | Algorithm 1, points | Algorithm 1, mixed | incremental | "
-           "bundle adjustment |", "|---|---|---|---|---|---|"]
+    methods = ("eight-point", "incremental", "points", "mixed", "bundle-adjustment", "pycolmap-bundle-adjustment")
+    out = ["", "| sequence | pairwise eight-point | incremental | Algorithm 1, points | Algorithm 1, mixed | "
+           "bundle adjustment | pycolmap's bundle adjustment |", "|---|---|---|---|---|---|---|"]
     for ds in doc["datasets"]:
         by = {m["method"]: m for m in ds["methods"]}
         cells = []
@@ -205,6 +205,68 @@ def _reconstruct_table() -> str:
             cells.append(cell + (f" ({missing} view(s) without an estimate)" if missing else ""))
         out.append(f"| {SEQUENCES.get(ds['dataset'], ds['dataset'])} ({ds['views']} views) | " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
+
+
+def _real_reconstruct_table() -> str:
+    """Bundle adjustment (mvrank's) on each real COLMAP model (``real.json``): views posed, median and largest
+    rotation error against the model's poses, the noise under its poses against under the model's, the gap to
+    pycolmap's bundle adjustment from the same start, the whole process's wall seconds."""
+    doc = _json("reconstruct", "real.json")
+    out = ["", "| model | views | posed | rotation median | rotation max | sigma (result / model, px) | gap to pycolmap "
+           "(deg) | wall s |", "|---|---|---|---|---|---|---|---|"]
+    for r in doc["rows"]:
+        m = next(x for x in r["methods"] if x["method"] == "bundle-adjustment")
+        if "posed" not in m:
+            out.append(f"| {r['model']} | {r['views']} | failed: {m.get('failed')} | | | | | |")
+            continue
+        s = m["residual_sigma_px"]
+        sig = "-" if s["result"] is None else f"{s['result']:.3f} / {s['dataset']:.3f}"
+        gap = f"{m['against_pycolmap']['max_rotation_deg']:.1e}" if "against_pycolmap" in m else "-"
+        out.append(f"| {r['model']} | {r['views']} | {m['posed']} | {m['median_rotation_deg']:.3f} | "
+                   f"{m['max_rotation_deg']:.3f} | {sig} | {gap} | {r['process']['wall_seconds']:.0f} |")
+    return "\n".join(out) + "\n"
+
+
+def _real_reconstruct(stat: str) -> str:
+    """Figures of ``real.json``: ``a1`` Algorithm 1 (points) against the incremental result it started from, per
+    model where it ran (median rotation error, degrees, or its failure); ``met`` the goals met of all;
+    ``degenerate`` the models whose views see points at the camera; ``off-optimum`` the models whose own optimum is
+    farther from their poses than the goal."""
+    doc = _json("reconstruct", "real.json")
+    if stat == "met":
+        return f"{sum(g['met'] for g in doc['goals'])} of {len(doc['goals'])}"
+    if stat == "degenerate":
+        parts = []
+        for r in doc["rows"]:
+            g = r["geometry"]
+            if not g["views_seeing_points_at_the_camera"]:
+                continue
+            m = next(x for x in r["methods"] if x["method"] == "bundle-adjustment")
+            s = m["residual_sigma_px"]
+            parts.append(f"{r['model']}: {g['views_sharing_a_centre']} of {r['views']} views share a centre and "
+                         f"{g['views_seeing_points_at_the_camera']} see points that sit at the camera; bundle "
+                         f"adjustment ends {m['median_rotation_deg']:.1f} degrees (median) from the model's poses, "
+                         f"its observations' noise {s['result']:.3f} px against the model's {s['dataset']:.3f} px")
+        return "; ".join(parts) or "none"
+    if stat == "off-optimum":
+        parts = []
+        for r in doc["rows"]:
+            o = r["model_optimum"]["moves"]
+            m = next(x for x in r["methods"] if x["method"] == "bundle-adjustment")
+            if o["median_rotation_deg"] > doc["goal"]["median_rotation_deg"]:
+                parts.append(f"{r['model']}: pycolmap's bundle adjustment started at its poses moves them "
+                             f"{o['median_rotation_deg']:.3f} degrees (median), and mvrank's ends "
+                             f"{m['against_model_optimum']['median_rotation_deg']:.3f} from that optimum")
+        return "; ".join(parts) or "none"
+    parts = []
+    for r in doc["rows"]:
+        by = {m["method"]: m for m in r["methods"]}
+        if "points" not in by:
+            continue
+        a, b = by["incremental"], by["points"]
+        end = f"{b['median_rotation_deg']:.3f}" if "posed" in b else "failed"
+        parts.append(f"{r['model']} {a['median_rotation_deg']:.3f} to {end}")
+    return "; ".join(parts)
 
 
 def _reconstruct(stat: str) -> str:
@@ -457,6 +519,8 @@ VALUES = {
     "vgg-flagged": _vgg_flagged,
     "colmap-agreement": _colmap_agreement,
     "reconstruct-table": _reconstruct_table,
+    "real-reconstruct-table": _real_reconstruct_table,
+    "real-reconstruct": _real_reconstruct,
     "reconstruct": _reconstruct,
     "colmap-reconstruct": _colmap_reconstruct,
     "precision-reach": _precision_reach,

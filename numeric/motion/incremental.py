@@ -380,7 +380,8 @@ class Registered:
 
 
 def incremental(obs: Observations, reference: int, sigma_px: float, progress=None) -> rf.Factorization:
-    """Every view the view graph connects posed (module docstring), in the reference view's frame."""
+    """Every view the view graph connects posed (module docstring), in the reference view's frame; ``progress(n,
+    m, rounds)`` after each view posed (views posed, views, global bundle adjustments so far)."""
     t0 = time.perf_counter()
     thr = max(REPROJECTION_SIGMAS * sigma_px, MIN_THRESHOLD_PX)
     huber = rf_huber(sigma_px)
@@ -426,7 +427,7 @@ def incremental(obs: Observations, reference: int, sigma_px: float, progress=Non
         st.triangulate(np.flatnonzero(S[:, added]))
         n = int(st.posed.sum())
         if progress:
-            progress(n, obs.m)
+            progress(n, obs.m, len(rounds))
         if st.posed.all():
             break
         if n <= BA_EVERY_UNTIL or n >= BA_GROWTH * last_ba:
@@ -461,6 +462,7 @@ def _factorization(st: _State, reference: int, pair: tuple, sigma_px: float, sec
     Rr, tr = st.R[reference], st.t[reference]
     Rs = np.einsum("vij,kj->vik", st.R, Rr)
     Ts = st.t - np.einsum("vij,j->vi", Rs, tr)
+    Rs[reference], Ts[reference] = np.eye(3), np.zeros(3)          # exactly, not to rounding
     scale = np.nanmax(np.linalg.norm(Ts, axis=1))
     Xr = (st.X @ Rr.T + tr) / scale
     n_use = np.bincount(st.oj[st.use], minlength=len(st.X))

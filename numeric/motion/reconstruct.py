@@ -208,9 +208,10 @@ def _incremental(ds: Dataset, obs: rf.Observations, reference: int, runs: Runs) 
         if runs.progress:
             step = max(1, ds.m // PROGRESS_LINES)
 
-            def prog(n, m):
+            def prog(n, m, rounds):
                 if n % step == 0 or n == m:
-                    runs.progress(f"{ds.name}: incremental: {n} of {m} views posed")
+                    runs.progress(f"{ds.name}: incremental: {n} of {m} views posed, {rounds} global bundle "
+                                  f"adjustment(s)")
         runs.incremental = incremental(obs, reference, _sigma(ds, runs), prog)
     return runs.incremental
 
