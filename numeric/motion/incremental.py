@@ -59,6 +59,7 @@ BA_GROWTH = 1.1
 LOCAL_VIEWS = 10
 LOOSE = 4.0
 LOCAL_ITERATIONS = 25
+PYCOLMAP_MAX_ITERATIONS = 2000   # the anchor's cap, far enough for Ceres' own tolerances to decide
 RANSAC_SEED = 2016
 RANSAC_MIN_TRIALS = 100     # then as many as the inlier ratio asks for at confidence 0.9999 (pycolmap's rule)
 
@@ -136,7 +137,7 @@ def _ransac(thr_px: float):
     return o
 
 
-class _State:
+class IncrementalState:
     """Poses (world = the initial pair's first view), points, and the flat observations with their use."""
 
     def __init__(self, obs: Observations, thr: float):
@@ -222,7 +223,7 @@ class _State:
         return np.bincount(self.ov[has], minlength=self.m)
 
 
-def reconstruction(st: _State, use: np.ndarray | None = None):
+def reconstruction(st: IncrementalState, use: np.ndarray | None = None):
     """The posed views, triangulated points and used observations as a ``pycolmap.Reconstruction`` (image id
     ``v + 1``, camera id ``v + 1``, point id ``j + 1``; each image's points2D its observations in flat order)."""
     import pycolmap
@@ -286,7 +287,7 @@ def adjust(r, views, options, gauge: bool):
     return pycolmap.create_default_bundle_adjuster(options, config, r).solve()
 
 
-def read_back(st: _State, r) -> None:
+def read_back(st: IncrementalState, r) -> None:
     """Poses and points of ``r`` (ids as :func:`reconstruction` writes them) into the state."""
     for iid in r.reg_image_ids():
         cw = r.images[iid].cam_from_world()
@@ -295,7 +296,7 @@ def read_back(st: _State, r) -> None:
         st.X[pid - 1] = np.asarray(r.points3D[pid].xyz, float)
 
 
-def bundle_round(st: _State, huber_px: float) -> None:
+def bundle_round(st: IncrementalState, huber_px: float) -> None:
     """pycolmap's bundle adjustment of the state, then the filter and re-triangulation (step 5)."""
     r = reconstruction(st)
     adjust(r, np.flatnonzero(st.posed), ba_options(huber_px), gauge=True)
@@ -305,7 +306,7 @@ def bundle_round(st: _State, huber_px: float) -> None:
     st.triangulate(lost + np.flatnonzero(np.isnan(st.X[:, 0])).tolist())
 
 
-def local_round(st: _State, v: int, huber_px: float) -> None:
+def local_round(st: IncrementalState, v: int, huber_px: float) -> None:
     """Bundle adjustment of the view ``v`` just posed and the ``LOCAL_VIEWS`` posed views sharing most of its used
     tracks, with the points they see; every other view that sees those points enters with its pose constant (and
     so fixes the gauge). Then the filter and re-triangulation."""
@@ -328,7 +329,7 @@ def _ray_angles(xa: np.ndarray, xb: np.ndarray, R: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(c, -1, 1)))
 
 
-def pairs(st: _State, S: np.ndarray, thr: float) -> list[Pair]:
+def pairs(st: IncrementalState, S: np.ndarray, thr: float) -> list[Pair]:
     """The ``INIT_CANDIDATES`` pairs sharing most tracks (ties: lowest views), each with its two-view estimate at
     the inlier threshold ``thr`` (px)."""
     import pycolmap
@@ -385,7 +386,7 @@ def incremental(obs: Observations, reference: int, sigma_px: float, progress=Non
     t0 = time.perf_counter()
     thr = max(REPROJECTION_SIGMAS * sigma_px, MIN_THRESHOLD_PX)
     huber = rf_huber(sigma_px)
-    st = _State(obs, thr * LOOSE)
+    st = IncrementalState(obs, thr * LOOSE)
     S = visibility(obs)
     pair, bounds = initial_pair(pairs(st, S, thr))
     st.R[pair.a], st.t[pair.a] = np.eye(3), np.zeros(3)
@@ -457,7 +458,7 @@ def rf_huber(sigma_px: float) -> float:
     return HUBER_K * sigma_px
 
 
-def _factorization(st: _State, reference: int, pair: tuple, sigma_px: float, seconds: float) -> rf.Factorization:
+def _factorization(st: IncrementalState, reference: int, pair: tuple, sigma_px: float, seconds: float) -> rf.Factorization:
     """The state in the reference view's frame (``x ~ R_v X + T_v``, ``X`` there), ``T`` scaled to largest 1."""
     Rr, tr = st.R[reference], st.t[reference]
     Rs = np.einsum("vij,kj->vik", st.R, Rr)
@@ -472,10 +473,10 @@ def _factorization(st: _State, reference: int, pair: tuple, sigma_px: float, sec
                             rejected, [], 0, sigma_px, seconds, excluded=excluded)
 
 
-def state_of(obs: Observations, f: rf.Factorization, sigma_px: float) -> _State:
+def state_of(obs: Observations, f: rf.Factorization, sigma_px: float) -> IncrementalState:
     """A factorization's poses and points as the state (world = its reference frame), every observation of its
     kept tracks in its posed views in use except its ``excluded``."""
-    st = _State(obs, max(REPROJECTION_SIGMAS * sigma_px, MIN_THRESHOLD_PX))
+    st = IncrementalState(obs, max(REPROJECTION_SIGMAS * sigma_px, MIN_THRESHOLD_PX))
     st.posed = np.isfinite(f.R[:, 0, 0])
     st.R[st.posed], st.t[st.posed] = f.R[st.posed], f.T[st.posed]
     st.X[:] = f.X
@@ -487,8 +488,8 @@ def state_of(obs: Observations, f: rf.Factorization, sigma_px: float) -> _State:
     return st
 
 
-def pycolmap_bundle(obs: Observations, f: rf.Factorization, sigma_px: float, max_iterations: int = 200,
-                    loss: str = "squared") -> dict:
+def pycolmap_bundle(obs: Observations, f: rf.Factorization, sigma_px: float,
+                    max_iterations: int = PYCOLMAP_MAX_ITERATIONS, loss: str = "squared") -> dict:
     """pycolmap's bundle adjustment (Ceres; ``loss`` ``"squared"`` or ``"huber"`` at ``HUBER_K`` sigma; intrinsics
     fixed, the gauge two cameras) from ``f`` on the observations ``f`` uses: poses, points, Ceres' termination and
     its costs (per observation), in ``f``'s frame."""
