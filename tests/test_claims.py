@@ -36,8 +36,10 @@ SLOW_CHECKS = {"C39:seed-38-run": 153, "C24:catalogue-generic": 87, "C26:catalog
                "C26:catalogue-five-views": 134, "C08:catalogue-five-views": 70, "C13:catalogue-five-views": 23,
                # their claims' findings were in the full run already
                "C08:catalogue": 23, "C13:catalogue": 9,
-               # the quick run's two longest checks after the reconstruct tests grew (--durations, -n 2)
-               "C19:quadrilinear-minors": 12, "C27:generic-rank-plane-float-scenes": 11}
+               # the quick run's longest checks (--durations, -n 2), for its budget's margin
+               "C19:quadrilinear-minors": 12, "C27:generic-rank-plane-float-scenes": 11,
+               "C25:generic-rank-float-scenes": 11, "C18:catalogue": 9, "C37:fixed-point-exact": 8,
+               "C13:pieces-float": 7}
 
 
 def _marks(ch):

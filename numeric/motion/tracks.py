@@ -266,7 +266,8 @@ class _Alternation:
         s = (float(z[0]) if self.opt.scale == "first-depth" else float(np.median(z))) if len(z) else float("nan")
         if not np.isfinite(s) or s == 0 or (s < 0 and self.opt.scale != "first-depth"):   # the paper divides by any
             raise ReconstructionError("the depths of the start view's points are undefined or negative (a rotation "
-                                      "only, or a start in front of no camera)")
+                                      "only, a start in front of no camera, or an alternation that left the "
+                                      "points behind it)")
         self.X /= s
         self.T /= s
         self.L0 /= s
