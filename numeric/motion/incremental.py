@@ -14,13 +14,13 @@ What a practitioner's structure-from-motion does before its last bundle adjustme
    qualifying pairs, the one with most inliers times ``min(1, angle / INIT_GOOD_ANGLE_DEG)``. With no pair
    qualifying, the angle bound is dropped, then the homography bound.
 3. **Triangulation** of a track seen in two posed views: :func:`pycolmap.estimate_triangulation` (RANSAC over its
-   posed observations, reprojection error at the threshold, triangulation angle at least ``MIN_TRI_ANGLE_DEG``); its inliers
-   are the observations in use. An observation of a triangulated track in a view posed later is used when it
+   posed observations, reprojection error at the threshold, triangulation angle at least ``MIN_TRI_ANGLE_DEG``);
+   its inliers are the observations in use. An observation of a triangulated track in a view posed later is used when it
    reprojects within the threshold in front of the camera.
 4. **Next view**: the unposed view that sees most triangulated tracks, posed by pycolmap's LO-RANSAC absolute pose
    with its refinement (:func:`pycolmap.estimate_and_refine_absolute_pose`, inlier threshold ``thr``, at least
-   ``MIN_RESECTION`` inliers);
-   a view that cannot be posed is passed over with its reason and tried again after the next view.
+   ``MIN_RESECTION`` inliers); a view that cannot be posed is passed over with its reason and tried again after
+   the next view.
 5. **Bundle adjustment** by pycolmap (Ceres; Huber loss at ``HUBER_K`` sigma, intrinsics fixed): global after
    every view up to ``BA_EVERY_UNTIL`` posed views, then whenever the posed views grew by ``BA_GROWTH``; local
    otherwise (the new view and the ``LOCAL_VIEWS`` posed views sharing most of its tracks, with the points they see;
@@ -150,8 +150,8 @@ class IncrementalState:
                 ox.append(np.asarray(xv[v], float)[:2])
         self.ov, self.oj = np.array(ov, int), np.array(oj, int)
         self.ou, self.ox = np.array(ou, float).reshape(-1, 2), np.array(ox, float).reshape(-1, 2)
-        self.by_track = np.split(np.argsort(self.oj, kind="stable"), np.cumsum(np.bincount(self.oj,
-                                                                                         minlength=len(obs.points)))[:-1])
+        counts = np.bincount(self.oj, minlength=len(obs.points))
+        self.by_track = np.split(np.argsort(self.oj, kind="stable"), np.cumsum(counts)[:-1])
         self.by_view = [np.flatnonzero(self.ov == v) for v in range(self.m)]
         self.use = np.zeros(len(self.ov), bool)
         self.R, self.t = np.full((self.m, 3, 3), np.nan), np.full((self.m, 3), np.nan)
@@ -458,7 +458,8 @@ def rf_huber(sigma_px: float) -> float:
     return HUBER_K * sigma_px
 
 
-def _factorization(st: IncrementalState, reference: int, pair: tuple, sigma_px: float, seconds: float) -> rf.Factorization:
+def _factorization(st: IncrementalState, reference: int, pair: tuple, sigma_px: float,
+                   seconds: float) -> rf.Factorization:
     """The state in the reference view's frame (``x ~ R_v X + T_v``, ``X`` there), ``T`` scaled to largest 1."""
     Rr, tr = st.R[reference], st.t[reference]
     Rs = np.einsum("vij,kj->vik", st.R, Rr)
