@@ -226,21 +226,22 @@ print("C29", ledger["C29"]["verdict"] + ":", ledger["C29"]["finding"][ledger["C2
 # ## Motion and structure from the real features (Section 6 on a real sequence)
 #
 # The paper's factorization "can be easily generalized to any other objects and arbitrarily many views". Here it
-# meets the house: Algorithm 1 with points (`numeric/motion/tracks.py`: tracks that miss views, a robust
-# eight-point start on the pair of views sharing most tracks, the other views added by the rank condition, gross
-# mismatches trimmed), then bundle adjustment from it (`numeric/motion/tracks_bundle.py`), against the cameras of the
-# dataset's own reconstruction. Rotation errors are in degrees; the picture is a view from above (the reference
+# meets the house: the view graph's incremental start (`numeric/motion/incremental.py`: pycolmap's robust
+# estimators), Algorithm 1 with points from it (`numeric/motion/tracks.py`: tracks that miss views, gross mismatches
+# trimmed), and bundle adjustment from it (`numeric/motion/tracks_bundle.py`, with the Huber loss: the house's
+# cameras come from the sequence's own calibration, not from these corners, so no loss makes them the optimum),
+# against the cameras of the dataset's own reconstruction. Rotation errors are in degrees; the picture is a view from above (the reference
 # view's x and z axes), the recovered structure and cameras mapped into the dataset's frame by the similarity that
 # best aligns the recovered points with the dataset's 3-D points.
 
 # %%
 from numeric.motion import reconstruct as rc
 
-obs, runs, results = None, {}, {}
+runs, results = rc.Runs(loss="huber"), {}
 from numeric.motion.observations import Observations
 obs = Observations.of(ds)
-for name in ("eight-point", "points", "bundle-adjustment"):
-    results[name] = rc.run_method(ds, name, 0, obs, runs)    # bundle adjustment starts from the points run
+for name in ("eight-point", "incremental", "points", "bundle-adjustment"):
+    results[name] = rc.run_method(ds, name, 0, obs, runs)    # points and bundle adjustment start from incremental
     e = rc.errors(ds, results[name], 0)
     print(f"{name:>17}: rotation error median {e['median_rotation_deg']:.3f} deg, max {e['max_rotation_deg']:.3f}; "
           f"translation direction median {e['median_translation_deg']:.2f} deg"
@@ -265,7 +266,8 @@ ax.set_ylabel("z, depth (view 0's frame, the dataset's units)")
 ax.set_aspect("equal")
 ax.set_title("seen from above: recovered (similarity-aligned) over the dataset's", fontsize=10)
 ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)
-style = {"eight-point": ("s", "tab:gray"), "points": ("o", "tab:blue"), "bundle-adjustment": ("D", "tab:red")}
+style = {"eight-point": ("s", "tab:gray"), "incremental": ("^", "tab:green"), "points": ("o", "tab:blue"),
+         "bundle-adjustment": ("D", "tab:red")}
 for name, (marker, colour) in style.items():
     e = rc.errors(ds, results[name], 0)
     ax2.semilogy(e["views"], e["rotation_deg"], marker=marker, color=colour, lw=1,
@@ -276,12 +278,15 @@ ax2.set_xticks(range(1, ds.m))
 ax2.set_title("where the methods differ: each view's rotation error", fontsize=10)
 ax2.legend(fontsize=8, loc="upper left")
 plt.show()
-assert rc.errors(ds, results["bundle-adjustment"], 0)["median_rotation_deg"] < 0.05
+medians = {name: rc.errors(ds, r, 0)["median_rotation_deg"] for name, r in results.items()}
+assert medians["bundle-adjustment"] < 0.05 and medians["bundle-adjustment"] == min(medians.values())
+assert medians["points"] > medians["incremental"]          # Algorithm 1 moved away from its start (C39)
 
 # %% [markdown]
 # On this sequence Algorithm 1 with points is better than the pairwise eight-point algorithm (which cannot even
-# estimate one view: it shares 7 tracks with view 0) and bundle adjustment brings the rotations closest
-# to the dataset's. The table for all three sequences, with where Algorithm 1 and its mixed variant fall short and
+# estimate one view: it shares 7 tracks with view 0) but moves away from the incremental start it began at
+# (the ledger's C39: it minimises the algebraic residual of (61), not the image error), and bundle adjustment
+# brings the rotations closest to the dataset's. The table for all three sequences, with where Algorithm 1 and its mixed variant fall short and
 # why, is `docs/reconstruct/reconstruct.md`.
 
 # %% [markdown]
