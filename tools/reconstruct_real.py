@@ -161,22 +161,28 @@ def markdown(doc: dict) -> str:
              "observations (px) under the result's poses / under the model's; *gap*: the largest rotation difference "
              "between mvrank's and pycolmap's bundle adjustment from the same start. Algorithm 1 (points) runs on "
              f"models of at most {A1_DEFAULT_MAX_VIEWS} views.", "",
-             "| model | views | method | posed | rot median | rot max | T dir median | sigma | converged | iterations | gap | s |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| model (views) | method | posed | rot median | rot max | T dir median | sigma | converged | iterations "
+             "| gap | s |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    failures = []
     for r in doc["rows"]:
         for m in r["methods"]:
+            label = f"{r['model']} ({r['views']})"
             if "posed" not in m:
-                lines.append(f"| {r['model']} | {r['views']} | {m['method']} | {m.get('failed') or m.get('skipped')} "
+                why = m.get("failed") or m.get("skipped")
+                failures.append(f"- {r['model']}, {m['method']}: {why}")
+                lines.append(f"| {label} | {m['method']} | {'failed' if 'failed' in m else 'skipped'} (below) "
                              "| | | | | | | | |")
                 continue
             s = m.get("residual_sigma_px")
             sig = f"{s['result']:.3f} / {s['dataset']:.3f}" if s and s["result"] is not None else "-"
             gap = f"{m['against_pycolmap']['max_rotation_deg']:.1e}" if "against_pycolmap" in m else "-"
             conv = "-" if m["converged"] is None else "yes" if m["converged"] else "no"
-            lines.append(f"| {r['model']} | {r['views']} | {m['method']} | {m['posed']} | "
+            lines.append(f"| {label} | {m['method']} | {m['posed']} | "
                          f"{m['median_rotation_deg']:.3f} | {m['max_rotation_deg']:.3f} | "
                          f"{m['median_translation_deg']:.3f} | {sig} | {conv} | {m['iterations']} | {gap} | "
                          f"{m['seconds']:.1f} |")
+    if failures:
+        lines += ["", "The methods that failed, with their reasons:", ""] + failures
     lines += ["", "Whole processes (`--method incremental,[points,]bundle-adjustment,pycolmap-bundle-adjustment`):", "",
               "| model | wall s | CPU s | peak memory MB |", "|---|---|---|---|"]
     for r in doc["rows"]:
