@@ -431,3 +431,21 @@ def test_the_real_models_table_is_its_json_rendered_and_each_goal_its_predicate(
             assert g["met"] == (ba["against_pycolmap"]["max_rotation_deg"] <= rc.SAME_OPTIMUM_DEG)
         else:
             assert g["met"] == (r["process"]["wall_seconds"] <= rr.GOAL["seconds_137"])
+
+
+def test_the_terminal_report_states_the_gap_to_pycolmap_and_whether_the_observations_were_the_same():
+    """``render``: a line for the bundle adjustment compared with pycolmap's, naming the goal only when both ran on
+    the same observations (no line tracks), and saying so otherwise."""
+    err = {"median_rotation_deg": 0.01, "max_rotation_deg": 0.02, "median_translation_deg": 0.03,
+           "structure_pct": None, "views_without_estimate": 0}
+    rec = {"method": "bundle-adjustment", "errors": err, "iterations": 3, "converged": True, "rejected_tracks": 0,
+           "seconds": 0.1, "residual_sigma_px": {"result": 0.5, "dataset": 0.51},
+           "against_pycolmap": {"max_rotation_deg": 2e-8, "same_observations": True}}
+    doc = {"dataset": "d", "views": 3, "point_tracks": 10, "line_tracks": 0, "methods": [rec]}
+    last = rc.render(doc).splitlines()[-1]
+    assert last.startswith("bundle-adjustment against pycolmap's") and f"(goal {rc.SAME_OPTIMUM_DEG:g})" in last
+    assert "0.500 px under its poses, 0.510 under the dataset's" in last
+    rec["against_pycolmap"]["same_observations"] = False
+    assert "with the line tracks, pycolmap's without" in rc.render(doc).splitlines()[-1]
+    del rec["against_pycolmap"]
+    assert "against pycolmap" not in rc.render(doc)

@@ -371,6 +371,8 @@ def reconstruct(ds: Dataset, methods=METHODS, reference: int = 0, progress=None,
                                                a["T"][ok & (np.arange(ds.m) != reference)],
                                                b["T"][ok & (np.arange(ds.m) != reference)])))}
                 rec["against_pycolmap"]["within_goal"] = rec["against_pycolmap"]["max_rotation_deg"] <= SAME_OPTIMUM_DEG
+                # pycolmap's adjusts the points alone: the same observations only where the data have no lines
+                rec["against_pycolmap"]["same_observations"] = not len(ds.line_tracks)
     return {"dataset": ds.name, "views": ds.m, "point_tracks": len(ds.point_tracks), "line_tracks": len(ds.line_tracks),
             "loss": runs.loss, "notes": notes, "methods": out}
 
@@ -401,4 +403,13 @@ def render(doc: dict) -> str:
                      f"{'-' if r['converged'] is None else 'yes' if r['converged'] else 'no':>5} "
                      f"{r['rejected_tracks']:>8} {r['seconds']:>6.1f}  "
                      + (f"{e['views_without_estimate']} view(s) without estimate" if e["views_without_estimate"] else ""))
+    for r in doc["methods"]:
+        if "against_pycolmap" in r:
+            g, s = r["against_pycolmap"], r["residual_sigma_px"]
+            lines.append(f"{r['method']} against pycolmap's from the same start: rotations within "
+                         f"{g['max_rotation_deg']:.2g} deg" + (f" (goal {SAME_OPTIMUM_DEG:g})" if g["same_observations"]
+                                                               else " (mvrank's with the line tracks, pycolmap's "
+                                                               "without)") +
+                         (f"; noise {s['result']:.3f} px under its poses, {s['dataset']:.3f} under the dataset's"
+                          if s.get("result") is not None else ""))
     return "\n".join(lines) + "\n"
