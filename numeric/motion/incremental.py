@@ -223,11 +223,10 @@ class IncrementalState:
         return np.bincount(self.ov[has], minlength=self.m)
 
 
-def reconstruction(st: IncrementalState, use: np.ndarray | None = None):
+def reconstruction(st: IncrementalState):
     """The posed views, triangulated points and used observations as a ``pycolmap.Reconstruction`` (image id
     ``v + 1``, camera id ``v + 1``, point id ``j + 1``; each image's points2D its observations in flat order)."""
     import pycolmap
-    use = st.use if use is None else use
     r = pycolmap.Reconstruction()
     slot = np.zeros(len(st.ov), int)
     for v in np.flatnonzero(st.posed):
@@ -239,7 +238,7 @@ def reconstruction(st: IncrementalState, use: np.ndarray | None = None):
         im = pycolmap.Image(name=f"view{v:04d}", camera_id=int(v) + 1, image_id=int(v) + 1)
         im.points2D = pycolmap.Point2DList([pycolmap.Point2D(u) for u in st.ou[idx]])
         r.add_image_with_trivial_frame(im, _rigid(st.R[v], st.t[v]))
-    ok = use & st.posed[st.ov] & np.isfinite(st.X[st.oj, 0])
+    ok = st.use & st.posed[st.ov] & np.isfinite(st.X[st.oj, 0])
     order = np.flatnonzero(ok)
     for j, group in zip(*_groups(st.oj[order], order)):
         if len(group) < 2:
@@ -372,19 +371,18 @@ def initial_pair(cands: list[Pair]) -> tuple[Pair, str]:
 @dataclass(frozen=True)
 class Registered:
     """The record of the incremental run: the initial pair and its bounds, the views in the order posed, the
-    bundle adjustment rounds (posed views at each), the views not posed with the reason."""
+    bundle adjustment rounds (posed views at each). The views not posed are the factorization's ``unposed``."""
     pair: Pair
     pair_bounds: str
     order: tuple
     ba_rounds: tuple
-    unposed: dict
 
 
 def incremental(obs: Observations, reference: int, sigma_px: float, progress=None) -> rf.Factorization:
     """Every view the view graph connects posed (module docstring), in the reference view's frame; ``progress(n,
     m, rounds)`` after each view posed (views posed, views, global bundle adjustments so far)."""
     t0 = time.perf_counter()
-    thr = max(REPROJECTION_SIGMAS * sigma_px, MIN_THRESHOLD_PX)
+    thr = threshold(sigma_px)
     huber = rf_huber(sigma_px)
     st = IncrementalState(obs, thr * LOOSE)
     S = visibility(obs)
@@ -449,8 +447,13 @@ def incremental(obs: Observations, reference: int, sigma_px: float, progress=Non
         raise rf.ReconstructionError(f"the reference view {reference} could not be posed ({unposed[reference]})")
     f = _factorization(st, reference, (pair.a, pair.b), sigma_px, time.perf_counter() - t0)
     f.unposed = dict(sorted(unposed.items()))
-    f.registered = Registered(pair, bounds, tuple(order), tuple(rounds), f.unposed)
+    f.registered = Registered(pair, bounds, tuple(order), tuple(rounds))
     return f
+
+
+def threshold(sigma_px: float) -> float:
+    """The final inlier threshold (px): ``max(REPROJECTION_SIGMAS sigma, MIN_THRESHOLD_PX)``."""
+    return max(REPROJECTION_SIGMAS * sigma_px, MIN_THRESHOLD_PX)
 
 
 def rf_huber(sigma_px: float) -> float:
@@ -477,7 +480,7 @@ def _factorization(st: IncrementalState, reference: int, pair: tuple, sigma_px: 
 def state_of(obs: Observations, f: rf.Factorization, sigma_px: float) -> IncrementalState:
     """A factorization's poses and points as the state (world = its reference frame), every observation of its
     kept tracks in its posed views in use except its ``excluded``."""
-    st = IncrementalState(obs, max(REPROJECTION_SIGMAS * sigma_px, MIN_THRESHOLD_PX))
+    st = IncrementalState(obs, threshold(sigma_px))
     st.posed = np.isfinite(f.R[:, 0, 0])
     st.R[st.posed], st.t[st.posed] = f.R[st.posed], f.T[st.posed]
     st.X[:] = f.X

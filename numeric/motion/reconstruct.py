@@ -227,7 +227,7 @@ def model_optimum(ds: Dataset, sigma_px: float, solver: str = "pycolmap", loss: 
     R, T = true_motion(ds, 0)
     c = ds.cameras[0]
     X = ds.points3d @ c.R.T + c.t
-    thr = max(inc.REPROJECTION_SIGMAS * sigma_px, inc.MIN_THRESHOLD_PX)
+    thr = inc.threshold(sigma_px)
     out = []
     for j, pix in enumerate(obs.pixels):
         for v, u in pix.items():
@@ -238,8 +238,7 @@ def model_optimum(ds: Dataset, sigma_px: float, solver: str = "pycolmap", loss: 
                          excluded=tuple(out))
     if solver == "pycolmap":
         return inc.pycolmap_bundle(obs, f, sigma_px, loss=loss or BUNDLE_LOSS)
-    import copy
-    return bundle_adjust(ds, copy.copy(f), sigma_px, obs.without(out), use_lines=False, loss=loss or BUNDLE_LOSS)
+    return bundle_adjust(ds, f, sigma_px, obs.without(out), use_lines=False, loss=loss or BUNDLE_LOSS)
 
 
 def start_cost(obs: rf.Observations, R: np.ndarray, T: np.ndarray, sigma_px: float) -> float:
